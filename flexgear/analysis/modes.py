@@ -201,7 +201,8 @@ def shaft_modes(case: Case, builder, n: int = 24) -> dict[str, dict[str, list[fl
         for label, bearings in (("free_free", ()), ("supported", gb.bearings_on(shaft.name))):
             sub = replace(gb, shafts=(shaft,), gears=gb.gears_on(shaft.name), meshes=(),
                           bearings=tuple(bearings), synchronizers=())
-            man = replace(case.manoeuvre, engine=None, load=None, drags=(), shifts=())
+            man = replace(case.manoeuvre, engine=None, load=None, drags=(), shifts=(), clutch=None,
+                          vehicle=None)
             sub_case = replace(case, gearbox=sub, manoeuvre=man)
             M, K, kinds, _ = system_matrices(sub_case, builder.build(sub_case), {})
             modes = solve_modes(M, K, kinds, (), n)

@@ -306,10 +306,21 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
 
     # engine at the input shaft's front station, load at the output shaft's rear one
     engine_kind = None
+    drive: dict = {}  # "clutch": ClutchParts, "vehicle": VehicleParts
     if man.engine is not None:
         engine_node = shafts[man.engine.shaft].nodes[0]
-        engine_item, func, engine_kind = drivetrain.add_engine(mbs, ground_marker, engine_node, man.engine)
-        keep.append(func)
+        if man.clutch is not None:
+            drive["clutch"], funcs = drivetrain.add_clutch(mbs, ground_marker, engine_node, man.clutch, man.shifts,
+                                                           man.engine, shaft_w[man.engine.shaft])
+            keep += funcs
+            engine_kind = "clutch"
+        else:
+            engine_item, func, engine_kind = drivetrain.add_engine(mbs, ground_marker, engine_node, man.engine)
+            keep.append(func)
+    if man.vehicle is not None:
+        drive["vehicle"], funcs = drivetrain.add_vehicle(mbs, ground_marker, shafts[man.vehicle.shaft].nodes[-1],
+                                                         man.vehicle, shaft_w[man.vehicle.shaft])
+        keep += funcs
     if man.load is not None:
         load_sn = shafts[man.load.shaft]
         load_node = load_sn.nodes[-1]
@@ -350,7 +361,8 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
 
     # sensors: every rigid-body node and every mesh's auxiliary node
     sensors = {}
-    for n in list(node_ref) + [h.aux_node for h in meshes]:
+    rotors = [p.disc_node if k == "clutch" else p.node for k, p in drive.items()]
+    for n in list(node_ref) + [h.aux_node for h in meshes] + rotors:
         sensors[n] = (int(mbs.AddSensor(SensorNode(nodeNumber=n, outputVariableType=OVT.Coordinates,
                                                    storeInternal=True, writeToFile=False))),
                       int(mbs.AddSensor(SensorNode(nodeNumber=n, outputVariableType=OVT.Coordinates_t,
@@ -361,6 +373,7 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
             objectNumber=engine_item, outputVariableType=OVT.Force, storeInternal=True, writeToFile=False)))
 
     channels = _channels(case, shafts, gear_node, meshes, syncs, engine_kind)
+    channels.update(_drive_channels(case, drive))
     mbs.Assemble()
     info = {
         "model": model,
@@ -371,9 +384,10 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
         "mesh_laws": {h.name: {"kind": h.law.kind, "stiffness": h.law.stiffness, "damping": h.law.damping,
                                "harmonics": len(h.law.harmonics)} for h in meshes},
         "initial_speeds_rad_s": shaft_w,
+        "rotors": len(rotors),  # one-coordinate clutch disc / vehicle (not in "dof")
     }
     internals = {"shafts": shafts, "gear_node": gear_node, "meshes": meshes, "syncs": syncs,
-                 "node_ref": node_ref, "node_inertia": node_inertia, "ground": ground}
+                 "node_ref": node_ref, "node_inertia": node_inertia, "ground": ground, "drive": drive}
     return BuiltModel(model=model, system_container=sc, system=mbs, channels=channels, sensors=sensors,
                       extra_sensors=extra_sensors, actions=tuple(actions), info=info, keep_alive=keep,
                       internals=internals)
@@ -504,6 +518,43 @@ def _channels(case, shafts, gear_node, meshes, syncs, engine_kind) -> dict[str, 
         # the constraint's force is the reaction on the input: the engine torque is its negative
         ch["engine/torque"] = ChannelSpec("N*m", lambda r: -r.extra["engine_torque"][:, 0],
                                           "torque the prescribed-speed engine applies to the input (+z)")
+    return ch
+
+
+def _drive_channels(case: Case, drive: dict) -> dict[str, ChannelSpec]:
+    """Channels of the clutch (manoeuvre.Clutch) and the vehicle (manoeuvre.Vehicle)."""
+    man = case.manoeuvre
+    ch: dict[str, ChannelSpec] = {}
+    if "clutch" in drive:
+        c, cp, e = man.clutch, drive["clutch"], man.engine
+        ch["engine/speed"] = ChannelSpec("rad/s", lambda r: drivetrain.engine_speed(e, r.time),
+                                         "prescribed engine (flywheel) speed")
+        friction = ChannelSpec(
+            "N*m", lambda r: drivetrain.clutch_friction_torque(c, man.shifts, e, r.time, r.v[cp.disc_node][:, 0]),
+            "clutch friction torque, engine -> disc: C e(t) tanh(slip / slip_speed)")
+        ch["engine/torque"] = ChannelSpec(friction.unit, friction.compute, "torque the engine delivers (clutch friction)")
+        ch["clutch/torque"] = friction
+        ch["clutch/slip_speed"] = ChannelSpec(
+            "rad/s", lambda r: drivetrain.engine_speed(e, r.time) - r.v[cp.disc_node][:, 0],
+            "engine speed minus clutch-disc speed")
+        ch["clutch/disc_speed"] = ChannelSpec("rad/s", lambda r: r.v[cp.disc_node][:, 0], "clutch-disc speed")
+        ch["clutch/engagement"] = ChannelSpec(
+            "1", lambda r: drivetrain.clutch_engagement(c, man.shifts, r.time),
+            "share of the friction capacity the shift schedule applies")
+        ch["clutch/damper_torque"] = ChannelSpec(
+            "N*m", lambda r: c.damper_stiffness * (r.q[cp.disc_node][:, 0] - r.q[cp.input_node][:, 5])
+            + c.damper_damping * (r.v[cp.disc_node][:, 0] - r.v[cp.input_node][:, 5]),
+            "torque of the disc's torsion damper on the input shaft")
+    if "vehicle" in drive:
+        v, vp = man.vehicle, drive["vehicle"]
+        ch["vehicle/speed"] = ChannelSpec("rad/s", lambda r: r.v[vp.node][:, 0],
+                                          f"vehicle (wheel) speed, reflected to shaft {v.shaft!r}")
+        ch["vehicle/driveshaft_torque"] = ChannelSpec(
+            "N*m", lambda r: v.driveshaft_stiffness * (r.q[vp.shaft_node][:, 5] - r.q[vp.node][:, 0])
+            + v.driveshaft_damping * (r.v[vp.shaft_node][:, 5] - r.v[vp.node][:, 0]),
+            "torque the output shaft drives the vehicle with")
+        ch["vehicle/road_load"] = ChannelSpec("N*m", lambda r: drivetrain.road_load(v, r.v[vp.node][:, 0]),
+                                              "road load torque resisting the vehicle")
     return ch
 
 

@@ -37,7 +37,7 @@ class SegmentedShafts:
         zs += list(shaft.extra_stations)
         if man.engine is not None and man.engine.shaft == shaft.name:
             zs.append(shaft.start)
-        if man.load is not None and man.load.shaft == shaft.name:
+        if man.output_shaft == shaft.name:  # load or vehicle end
             zs.append(shaft.end)
         out: list[float] = []
         for z in sorted(zs):

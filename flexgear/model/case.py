@@ -44,12 +44,14 @@ from flexgear.model.gearbox import (
     Synchronizer,
 )
 from flexgear.model.manoeuvre import (
+    Clutch,
     DragTorque,
     EngineExcitation,
     LoadTorque,
     Manoeuvre,
     ShiftEvent,
     SolverSettings,
+    Vehicle,
 )
 from flexgear.physics.gear_geometry import GearGeometry, working_centre_distance
 
@@ -100,7 +102,7 @@ _NAME_RE = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_\-]*$")
 _LENGTH_TOL = 1e-9  # m, round-off allowance for positions read from mm
 
 _TOP_LEVEL_ARRAYS = ("material", "shaft", "gear", "mesh", "bearing", "synchronizer", "drag", "shift")
-_TOP_LEVEL_TABLES = ("case", "engine", "load", "solver")
+_TOP_LEVEL_TABLES = ("case", "engine", "load", "clutch", "vehicle", "solver")
 
 _MISSING = object()
 
@@ -126,8 +128,12 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "synchronizer": ("name", "shaft", "gears", "stiffness_Nm_per_rad", "damping_Nm_s_per_rad", "model",
                      "capacity_Nm", "slip_speed_rad_s"),
     "engine": ("shaft", "mode", "mean_speed_rpm", "order", "acceleration_amplitude_rad_s2",
-               "mean_torque_Nm", "torque_amplitude_Nm"),
+               "mean_torque_Nm", "torque_amplitude_Nm", "speed_profile_rpm"),
     "load": ("shaft", "torque_Nm", "ramp_time_s"),
+    "clutch": ("capacity_Nm", "slip_speed_rad_s", "disc_inertia_kg_m2", "damper_stiffness_Nm_per_rad",
+               "damper_damping_Nm_s_per_rad", "open_time_s", "hold_time_s", "close_time_s"),
+    "vehicle": ("shaft", "inertia_kg_m2", "driveshaft_stiffness_Nm_per_rad", "driveshaft_damping_Nm_s_per_rad",
+                "rolling_torque_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad"),
     "drag": ("gear", "constant_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad", "reference"),
     "shift": ("time_s", "engaged"),
     "solver": ("end_time_s", "step_size_s", "output_period_s", "integrator", "spectral_radius",
@@ -444,9 +450,17 @@ class _Loader:
         solver = self._read_solver(_Table(self, data.get("solver", {}), "solver", "solver"))
         engine = self._read_engine(_Table(self, data["engine"], "engine", "engine"), shaft_by)
         load = self._read_load(_Table(self, data["load"], "load", "load"), shaft_by) if "load" in data else None
+        vehicle = (self._read_vehicle(_Table(self, data["vehicle"], "vehicle", "vehicle"), shaft_by, engine)
+                   if "vehicle" in data else None)
+        if load is not None and vehicle is not None:
+            self.fail("vehicle", "a case has either a [load] torque or a [vehicle], not both "
+                                 "(the vehicle's road load is its rolling_torque_Nm and viscous_Nm_s_per_rad)")
         drags = self._read_drags(data.get("drag", []), gear_by)
         shifts = self._read_shifts(data.get("shift", []), gearbox, solver)
-        manoeuvre = Manoeuvre(engine=engine, load=load, drags=drags, shifts=shifts)
+        clutch = (self._read_clutch(_Table(self, data["clutch"], "clutch", "clutch"), engine, shifts, solver)
+                  if "clutch" in data else None)
+        manoeuvre = Manoeuvre(engine=engine, load=load, drags=drags, shifts=shifts, clutch=clutch,
+                              vehicle=vehicle)
         return Case(name=name, description=description, gearbox=gearbox, manoeuvre=manoeuvre,
                     solver=solver, source=None)
 
@@ -782,8 +796,13 @@ class _Loader:
     def _read_engine(self, t: _Table, shaft_by: dict) -> EngineExcitation:
         shaft = self._ref(t, "shaft", shaft_by, "shaft")
         mode = t.string("mode", choices=("speed", "torque"), what='"speed" or "torque"')
-        speed = t.number("mean_speed_rpm", check=_gt(0) if mode == "speed" else _ge(0),
-                         what="mean (speed mode) or initial (torque mode) speed [rpm]")
+        profile = self._read_speed_profile(t, mode)
+        if profile and t.has("mean_speed_rpm"):
+            t.fail("mean_speed_rpm", "give either mean_speed_rpm or speed_profile_rpm, not both "
+                                     "(the profile's first speed is the initial mean speed)")
+        speed = profile[0][1] if profile else t.number(
+            "mean_speed_rpm", check=_gt(0) if mode == "speed" else _ge(0),
+            what="mean (speed mode) or initial (torque mode) speed [rpm]")
         order = t.number("order", 2.0, check=_gt(0))
         only = {"acceleration_amplitude_rad_s2": "speed", "mean_torque_Nm": "torque",
                 "torque_amplitude_Nm": "torque"}
@@ -796,13 +815,90 @@ class _Loader:
         else:
             torque = 0.0
         amp = t.number("torque_amplitude_Nm", 0.0, check=_ge(0))
-        if mode == "speed" and acc > 0 and acc / (order * speed) >= speed:
+        slowest = min(w for _, w in profile) if profile else speed
+        if mode == "speed" and acc > 0 and acc / (order * slowest) >= slowest:
             t.fail("acceleration_amplitude_rad_s2",
-                   f"with a = {acc:g} rad/s² at order {order:g} and {speed * 60 / (2 * math.pi):g} rpm the "
-                   f"speed ripple a/(nΩ) = {acc / (order * speed):.4g} rad/s exceeds the mean speed "
-                   f"{speed:.4g} rad/s: the shaft would turn backwards")
+                   f"with a = {acc:g} rad/s² at order {order:g} and {slowest * 60 / (2 * math.pi):g} rpm the "
+                   f"speed ripple a/(nΩ) = {acc / (order * slowest):.4g} rad/s exceeds the mean speed "
+                   f"{slowest:.4g} rad/s: the shaft would turn backwards")
         return EngineExcitation(shaft=shaft.name, mode=mode, mean_speed=speed, order=order,
-                                acceleration_amplitude=acc, mean_torque=torque, torque_amplitude=amp)
+                                acceleration_amplitude=acc, mean_torque=torque, torque_amplitude=amp,
+                                speed_profile=profile)
+
+    def _read_speed_profile(self, t: _Table, mode: str) -> tuple[tuple[float, float], ...]:
+        """[[t_s, rpm], ...]: times strictly ascending from 0, speeds > 0 → SI."""
+        key = "speed_profile_rpm"
+        if not t.has(key):
+            return ()
+        if mode != "speed":
+            t.fail(key, f'only used in mode = "speed"; this engine is mode = "{mode}" (remove the key)')
+        raw = t.array(key, what="[[time_s, rpm], ...]")
+        if not raw:
+            t.fail(key, "needs at least one point [time_s, rpm]")
+        out: list[tuple[float, float]] = []
+        for i, pt in enumerate(raw):
+            f = f"{t.field(key)}[{i}]"
+            if (not isinstance(pt, list) or len(pt) != 2
+                    or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in pt)):
+                self.fail(f, f"expected a point [time_s, rpm] (two numbers), got {pt!r}")
+            ti, rpm = float(pt[0]), float(pt[1])
+            if not (math.isfinite(ti) and math.isfinite(rpm)):
+                self.fail(f, f"must be finite, got {pt!r}")
+            if i == 0 and ti != 0.0:
+                self.fail(f, f"the profile starts at time 0 s, got {ti:g} s")
+            if out and not ti > out[-1][0]:
+                self.fail(f, f"times must be strictly ascending: {ti:g} s follows {out[-1][0]:g} s")
+            if not rpm > 0.0:
+                self.fail(f, f"the engine speed must be > 0 rpm, got {rpm:g}")
+            out.append((ti, rpm * 2.0 * math.pi / 60.0))
+        return tuple(out)
+
+    # -------------------------------------------------------------- [clutch]
+    def _read_clutch(self, t: _Table, engine: EngineExcitation, shifts: tuple[ShiftEvent, ...],
+                     solver: SolverSettings) -> Clutch:
+        if engine.mode != "speed":
+            t.fail(None, 'a clutch needs the engine in mode = "speed" (the clutch couples the '
+                         'prescribed engine speed to the input shaft)')
+        d = Clutch(capacity=1.0)
+        c = Clutch(
+            capacity=t.number("capacity_Nm", check=_gt(0), what="friction-torque capacity when closed [N·m]"),
+            slip_speed=t.number("slip_speed_rad_s", d.slip_speed, check=_gt(0)),
+            disc_inertia=t.number("disc_inertia_kg_m2", d.disc_inertia, check=_gt(0)),
+            damper_stiffness=t.number("damper_stiffness_Nm_per_rad", d.damper_stiffness, check=_gt(0)),
+            damper_damping=t.number("damper_damping_Nm_s_per_rad", d.damper_damping, check=_ge(0)),
+            open_time=t.number("open_time_s", d.open_time, check=_gt(0)),
+            hold_time=t.number("hold_time_s", d.hold_time, check=_ge(0)),
+            close_time=t.number("close_time_s", d.close_time, check=_gt(0)),
+        )
+        # every shift at t > 0 runs open -> hold -> close; the windows must not overlap
+        previous_end = 0.0
+        for i, ev in enumerate(shifts):
+            if ev.time <= 0.0:
+                continue
+            start = ev.time - c.open_time
+            if start < previous_end - 1e-12:
+                t.fail("open_time_s", f"the clutch opens {c.open_time:g} s before the shift at {ev.time:g} s, "
+                                      f"i.e. at {start:g} s, before the previous shift's clutch is closed again "
+                                      f"({previous_end:g} s): shorten open/hold/close times or space the shifts")
+            previous_end = ev.time + c.hold_time + c.close_time
+        return c
+
+    # -------------------------------------------------------------- [vehicle]
+    def _read_vehicle(self, t: _Table, shaft_by: dict, engine: EngineExcitation) -> Vehicle:
+        shaft = self._ref(t, "shaft", shaft_by, "shaft")
+        if shaft.name == engine.shaft:
+            t.fail("shaft", f"shaft {shaft.name!r} is the engine's; the vehicle sits behind the output shaft")
+        d = Vehicle(shaft="", inertia=1.0)
+        return Vehicle(
+            shaft=shaft.name,
+            inertia=t.number("inertia_kg_m2", check=_gt(0),
+                             what="vehicle mass x wheel radius², reflected to the shaft [kg·m²]"),
+            driveshaft_stiffness=t.number("driveshaft_stiffness_Nm_per_rad", d.driveshaft_stiffness, check=_gt(0)),
+            driveshaft_damping=t.number("driveshaft_damping_Nm_s_per_rad", d.driveshaft_damping, check=_ge(0)),
+            rolling_torque=t.number("rolling_torque_Nm", d.rolling_torque, check=_ge(0)),
+            smoothing_speed=t.number("smoothing_speed_rad_s", d.smoothing_speed, check=_gt(0)),
+            viscous=t.number("viscous_Nm_s_per_rad", d.viscous, check=_ge(0)),
+        )
 
     # -------------------------------------------------------------- [load]
     def _read_load(self, t: _Table, shaft_by: dict) -> LoadTorque:

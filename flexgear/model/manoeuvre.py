@@ -16,6 +16,10 @@ class EngineExcitation:
     the mean speed (initial speed).
     mean_speed Ω [rad/s], order n [-], acceleration_amplitude a [rad/s²],
     mean_torque T0 [N·m], torque_amplitude T_a [N·m].
+
+    speed_profile: ((t_0 = 0, Ω_0), (t_1, Ω_1), ...) [s, rad/s] — speed mode only: the
+    mean speed Ω(t) follows this piecewise-linear table (constant after its last
+    point) and mean_speed = Ω_0. Empty: Ω(t) = mean_speed.
     """
 
     shaft: str
@@ -25,6 +29,55 @@ class EngineExcitation:
     acceleration_amplitude: float = 0.0
     mean_torque: float = 0.0
     torque_amplitude: float = 0.0
+    speed_profile: tuple[tuple[float, float], ...] = ()
+
+
+@dataclass(frozen=True)
+class Clutch:
+    """Dry clutch between the speed-prescribed engine and the input shaft: a friction
+    interface (engine flywheel → clutch disc) in series with the disc's torsion damper
+    (disc → input shaft).
+
+    Friction torque on the disc T = C e(t) tanh((ω_e − ω_d)/ω_s) (the regularised
+    Coulomb law of the friction synchronizer, physics.md §7 style tanh); e(t) ∈ [0, 1]
+    is the engagement the shift schedule ramps: at every shift at t_s > 0 it falls
+    linearly to 0 over [t_s − open_time, t_s], the synchronizers swap at t_s, and it
+    rises again over [t_s + hold_time, t_s + hold_time + close_time].
+
+    capacity C [N·m], slip_speed ω_s [rad/s], disc_inertia [kg·m²],
+    damper_stiffness [N·m/rad], damper_damping [N·m·s/rad], open_time, hold_time,
+    close_time [s].
+    """
+
+    capacity: float
+    slip_speed: float = 0.5
+    disc_inertia: float = 0.01
+    damper_stiffness: float = 3000.0
+    damper_damping: float = 2.0
+    open_time: float = 0.1
+    hold_time: float = 0.1
+    close_time: float = 0.3
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """The vehicle behind the output shaft ``shaft``: an inertia (vehicle mass × wheel
+    radius², reflected to that shaft) on a drive-shaft spring-damper, resisted by the
+    road load T = T0 tanh(ω/ω_s) + c_v ω (the drag law of physics.md §7, against the
+    ground), so that the car can stand still (idle) and be accelerated.
+
+    inertia [kg·m²], driveshaft_stiffness [N·m/rad], driveshaft_damping
+    [N·m·s/rad], rolling_torque T0 [N·m], smoothing_speed ω_s [rad/s], viscous c_v
+    [N·m·s/rad].
+    """
+
+    shaft: str
+    inertia: float
+    driveshaft_stiffness: float = 2.0e4
+    driveshaft_damping: float = 50.0
+    rolling_torque: float = 0.0
+    smoothing_speed: float = 0.5
+    viscous: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -71,6 +124,15 @@ class Manoeuvre:
     load: LoadTorque | None
     drags: tuple[DragTorque, ...]
     shifts: tuple[ShiftEvent, ...]  # sorted by time; the first at t = 0
+    clutch: Clutch | None = None
+    vehicle: Vehicle | None = None
+
+    @property
+    def output_shaft(self) -> str | None:
+        """The shaft the load or the vehicle acts on (None: neither)."""
+        if self.load is not None:
+            return self.load.shaft
+        return self.vehicle.shaft if self.vehicle is not None else None
 
 
 @dataclass(frozen=True)

@@ -41,12 +41,12 @@ def _free_shaft(case, shaft):
     gb, man = case.gearbox, case.manoeuvre
     extra = [b.z_position for b in gb.bearings_on(shaft.name)] + [g.z_position for g in gb.gears_on(shaft.name)]
     extra += [shaft.start] if man.engine is not None and man.engine.shaft == shaft.name else []
-    extra += [shaft.end] if man.load is not None and man.load.shaft == shaft.name else []
+    extra += [shaft.end] if man.output_shaft == shaft.name else []
     extra = tuple(extra) + tuple(shaft.extra_stations)
     alone = replace(shaft, extra_stations=extra)
     sub = replace(gb, shafts=(alone,), gears=tuple(g for g in gb.gears_on(shaft.name) if g.mount == "fixed"),
                   meshes=(), bearings=(), synchronizers=())
-    return replace(case, gearbox=sub, manoeuvre=replace(man, engine=None, load=None, drags=(), shifts=()))
+    return replace(case, gearbox=sub, manoeuvre=replace(man, engine=None, load=None, drags=(), shifts=(), clutch=None, vehicle=None))
 
 
 def _frequencies(built) -> np.ndarray:

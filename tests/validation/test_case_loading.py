@@ -322,3 +322,50 @@ def test_minimal_example_in_the_docs_loads():
     assert case.name == "minimal_pair"
     assert case.gearbox.mesh("pair").stiffness == "castigliano"            # default
     assert case.manoeuvre.shifts == (ShiftEvent(time=0.0, engaged=()),)
+
+
+# ============================================================================ clutch, vehicle, speed profile
+SHIFTS_CASE = CASES / "six_speed_shifts.toml"
+
+
+def test_six_speed_shifts_manoeuvre_values():
+    """Speed profile in rpm → rad/s, clutch and vehicle in SI, idle (neutral) at t = 0."""
+    man = load_case(SHIFTS_CASE).manoeuvre
+    prof = man.engine.speed_profile
+    assert prof[0] == (0.0, pytest.approx(1500.0 * math.pi / 30.0))
+    assert prof[-1] == (15.0, pytest.approx(1594.8 * math.pi / 30.0))
+    assert man.engine.mean_speed == prof[0][1]
+    assert man.clutch.capacity == 400.0 and man.clutch.close_time == 0.3
+    assert man.vehicle.shaft == "diff" and man.vehicle.inertia == 108.0
+    assert man.load is None and man.output_shaft == "diff"
+    assert man.shifts[0].engaged == () and [s.time for s in man.shifts[1:]] == [1.0, 3.0, 5.0, 7.0, 9.0, 11.0]
+
+
+def test_speed_profile_errors():
+    base = _text(PAIR)
+    text = _edit(base, "mean_speed_rpm = 1500.0", "speed_profile_rpm = [[0.0, 1500.0], [0.5, 1400.0], [0.4, 1300.0]]")
+    err = _error(text, "single_pair_rattle.toml")
+    assert err.field == "engine.speed_profile_rpm[2]" and "ascending" in err.reason
+    text = _edit(base, "mean_speed_rpm = 1500.0", "speed_profile_rpm = [[0.1, 1500.0]]")
+    assert _error(text, "single_pair_rattle.toml").field == "engine.speed_profile_rpm[0]"
+    text = _edit(base, "mean_speed_rpm = 1500.0", "speed_profile_rpm = [[0.0, 1500.0], [1.0]]")
+    assert _error(text, "single_pair_rattle.toml").field == "engine.speed_profile_rpm[1]"
+    text = _edit(base, "mean_speed_rpm = 1500.0", "mean_speed_rpm = 1500.0\nspeed_profile_rpm = [[0.0, 1500.0]]")
+    assert _error(text, "single_pair_rattle.toml").field == "engine.mean_speed_rpm"
+
+
+def test_clutch_windows_must_not_overlap():
+    text = _text(SHIFTS_CASE).replace("hold_time_s = 0.1 ", "hold_time_s = 1.7 ")
+    err = _error(text, "six_speed_shifts.toml")
+    assert err.field == "clutch.open_time_s" and "3 s" in err.reason
+
+
+def test_clutch_needs_a_speed_engine_and_vehicle_excludes_load():
+    clutch = "\n[clutch]\ncapacity_Nm = 100.0\n"
+    text = _edit(_text(PAIR), 'mode = "speed"', 'mode = "torque"\nmean_torque_Nm = 10.0') + clutch
+    text = text.replace("acceleration_amplitude_rad_s2 = 1000.0", "")
+    err = _error(text, "single_pair_rattle.toml")
+    assert err.field == "clutch" and 'mode = "speed"' in err.reason
+    text = _text(BOX) + '\n[vehicle]\nshaft = "output"\ninertia_kg_m2 = 50.0\n'
+    err = _error(text, "three_speed_gearbox.toml")
+    assert err.field == "vehicle" and "[load]" in err.reason

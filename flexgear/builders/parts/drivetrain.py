@@ -11,11 +11,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 import exudyn
-from exudyn.itemInterface import (CoordinateConstraint, LoadCoordinate, MarkerNodeCoordinate,
-                                  ObjectConnectorCoordinateSpringDamper)
+from exudyn.itemInterface import (CoordinateConstraint, LoadCoordinate, MarkerNodeCoordinate, Node1D,
+                                  ObjectConnectorCoordinateSpringDamper, ObjectRotationalMass1D)
 
 from flexgear.builders.parts.symbolic import compile_user_function
-from flexgear.model.manoeuvre import DragTorque, EngineExcitation
+from flexgear.model.manoeuvre import Clutch, DragTorque, EngineExcitation, ShiftEvent, Vehicle
 
 esym = exudyn.symbolic
 SPIN = 5
@@ -25,13 +25,70 @@ def spin_marker(mbs, node: int) -> int:
     return mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=SPIN))
 
 
-def engine_angle(engine: EngineExcitation, t, sin=np.sin):
-    """Prescribed input angle θ(t) = Ω t − a/(nΩ)² sin(nΩt) [rad] (speed mode), so
-    θ̈ = a sin(nΩt): order-n fluctuation of amplitude a [rad/s²] (seed 001)."""
-    w, n, a = engine.mean_speed, engine.order, engine.acceleration_amplitude
+def _ramp(x, lib):
+    """max(x, 0) in numpy or Exudyn symbolic."""
+    return np.maximum(x, 0.0) if lib is np else esym.max(x, esym.Real(0.0))
+
+
+def _clamp01(x, lib):
+    return np.clip(x, 0.0, 1.0) if lib is np else esym.min(esym.max(x, esym.Real(0.0)), esym.Real(1.0))
+
+
+def _slope_changes(engine: EngineExcitation) -> list[tuple[float, float]]:
+    """(t_i, Δs_i): the piecewise-linear mean speed as Ω(t) = Ω_0 + Σ Δs_i max(t − t_i, 0)
+    (constant after the profile's last point)."""
+    pts = engine.speed_profile
+    out, previous = [], 0.0
+    for (t0, w0), (t1, w1) in zip(pts, pts[1:]):
+        slope = (w1 - w0) / (t1 - t0)
+        out.append((t0, slope - previous))
+        previous = slope
+    if pts:
+        out.append((pts[-1][0], -previous))
+    return [(t, d) for t, d in out if d != 0.0]
+
+
+def engine_mean_speed(engine: EngineExcitation, t, lib=np):
+    """Mean engine speed Ω(t) [rad/s]: the speed profile, or the constant mean speed."""
+    w = engine.mean_speed + 0.0 * t
+    for ti, ds in _slope_changes(engine):
+        w = w + ds * _ramp(t - ti, lib)
+    return w
+
+
+def engine_mean_angle(engine: EngineExcitation, t, lib=np):
+    """θ_m(t) = ∫ Ω dt = Ω_0 t + Σ Δs_i max(t − t_i, 0)² / 2 [rad]."""
+    th = engine.mean_speed * t
+    for ti, ds in _slope_changes(engine):
+        r = _ramp(t - ti, lib)
+        th = th + 0.5 * ds * r * r
+    return th
+
+
+def engine_angle(engine: EngineExcitation, t, lib=np):
+    """Prescribed input angle θ(t) = θ_m(t) − a/(nΩ(t))² sin(n θ_m(t)) [rad] (speed
+    mode), so θ̈ = a sin(nΩt) at constant Ω: order-n fluctuation of amplitude a
+    [rad/s²] (seed 001). With a speed profile the amplitude follows Ω(t) (slowly
+    varying speed; the error in θ̈ is of order a Ω'/(nΩ²))."""
+    n, a = engine.order, engine.acceleration_amplitude
+    th = engine_mean_angle(engine, t, lib)
     if a == 0.0:
-        return w * t
-    return w * t - a / (n * w) ** 2 * sin(n * w * t)
+        return th
+    w = engine_mean_speed(engine, t, lib)
+    sin = np.sin if lib is np else esym.sin
+    return th - a / (n * n) / (w * w) * sin(n * th)
+
+
+def engine_speed(engine: EngineExcitation, t, lib=np):
+    """Engine speed ω_e(t) = Ω(t) − a/(nΩ(t)) cos(n θ_m(t)) [rad/s]: the derivative of
+    :func:`engine_angle` up to the term 2aΩ'/(n²Ω³) (< 0.01 rad/s for the shipped
+    profiles). The clutch is driven by this speed."""
+    n, a = engine.order, engine.acceleration_amplitude
+    w = engine_mean_speed(engine, t, lib)
+    if a == 0.0:
+        return w
+    cos = np.cos if lib is np else esym.cos
+    return w - a / n / w * cos(n * engine_mean_angle(engine, t, lib))
 
 
 def engine_initial_speed(engine: EngineExcitation) -> float:
@@ -48,7 +105,7 @@ def add_engine(mbs, ground_marker: int, node: int, engine: EngineExcitation):
     marker = spin_marker(mbs, node)
     if engine.mode == "speed":
         def offset(mbs, t, itemNumber, lOffset):
-            return engine_angle(engine, t, sin=esym.sin)
+            return engine_angle(engine, t, lib=esym)
         func = compile_user_function(mbs, offset, "offsetUserFunction", "ObjectConnectorCoordinate")
         item = mbs.AddObject(CoordinateConstraint(markerNumbers=[ground_marker, marker], offsetUserFunction=func))
         return item, func, "constraint"
@@ -91,14 +148,100 @@ def drag_law(drag: DragTorque, omega, tanh=np.tanh):
 def add_drag(mbs, reference_marker: int, gear_node: int, drag: DragTorque):
     """Drag on the gear's spin relative to ``reference_marker`` (its shaft's spin or
     ground), as a coordinate spring-damper with a compiled force law."""
-    marker = spin_marker(mbs, gear_node)
+    return add_speed_law(mbs, reference_marker, spin_marker(mbs, gear_node),
+                         lambda t, velocity: drag_law(drag, velocity, tanh=esym.tanh))
 
+
+def add_speed_law(mbs, marker0: int, marker1: int, law):
+    """A coordinate connector whose force f = law(t, Δq̇) (Δq̇ = q̇₁ − q̇₀, symbolic)
+    acts as −f on coordinate 1 and +f on coordinate 0 (Exudyn's sign: f > 0 opposes
+    a positive Δq̇). Returns (item, compiled function)."""
     def force(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-        return drag_law(drag, velocity, tanh=esym.tanh)
+        return law(t, velocity)
     func = compile_user_function(mbs, force, "springForceUserFunction", "ObjectConnectorCoordinateSpringDamper")
-    item = mbs.AddObject(ObjectConnectorCoordinateSpringDamper(markerNumbers=[reference_marker, marker],
+    item = mbs.AddObject(ObjectConnectorCoordinateSpringDamper(markerNumbers=[marker0, marker1],
                                                                springForceUserFunction=func))
     return item, func
+
+
+def add_rotor(mbs, inertia: float, speed: float) -> tuple[int, int]:
+    """A one-coordinate rotor (Node1D + ObjectRotationalMass1D) of polar inertia
+    [kg·m²] spinning at ``speed`` [rad/s]. Returns (node, marker of its angle)."""
+    node = mbs.AddNode(Node1D(referenceCoordinates=[0.0], initialCoordinates=[0.0], initialVelocities=[speed]))
+    mbs.AddObject(ObjectRotationalMass1D(nodeNumber=node, inertia=inertia))
+    return int(node), int(mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=node, coordinate=0)))
+
+
+# ---------------------------------------------------------------------------- clutch
+def clutch_engagement(clutch: Clutch, shifts: tuple[ShiftEvent, ...], t, lib=np):
+    """Engagement e(t) ∈ [0, 1] of the clutch (manoeuvre.Clutch): 1 − Σ over shifts
+    at t_s > 0 of [ramp down over (t_s − open_time, t_s)] − [ramp up over
+    (t_s + hold_time, t_s + hold_time + close_time)] (the windows never overlap, the
+    case loader checks it)."""
+    e = 1.0 + 0.0 * t
+    for ev in shifts:
+        if ev.time <= 0.0:
+            continue
+        down = _clamp01((t - (ev.time - clutch.open_time)) * (1.0 / clutch.open_time), lib)
+        up = _clamp01((t - (ev.time + clutch.hold_time)) * (1.0 / clutch.close_time), lib)
+        e = e - down + up
+    return e
+
+
+def clutch_friction_torque(clutch: Clutch, shifts, engine: EngineExcitation, t, disc_speed, lib=np):
+    """Friction torque engine → clutch disc [N·m]: C e(t) tanh((ω_e(t) − ω_d)/ω_s)
+    (regularised Coulomb friction, the law of the friction synchronizer)."""
+    tanh = np.tanh if lib is np else esym.tanh
+    slip = engine_speed(engine, t, lib) - disc_speed
+    return clutch.capacity * clutch_engagement(clutch, shifts, t, lib) * tanh(slip * (1.0 / clutch.slip_speed))
+
+
+@dataclass
+class ClutchParts:
+    disc_node: int
+    input_node: int
+    friction_item: int
+    damper_item: int
+
+
+def add_clutch(mbs, ground_marker: int, input_node: int, clutch: Clutch, shifts, engine: EngineExcitation,
+               speed: float):
+    """Engine → (friction, capacity ramped by the shifts) → disc → (torsion damper
+    k, c) → the input shaft's spin at ``input_node``. The engine is a speed source
+    (engine_speed); nothing else holds the input shaft. Returns (parts, [funcs])."""
+    disc, disc_marker = add_rotor(mbs, clutch.disc_inertia, speed)
+    # f = −(torque on the disc): the connector acts with −f on the disc (add_speed_law)
+    friction, func = add_speed_law(
+        mbs, ground_marker, disc_marker,
+        lambda t, v: -clutch_friction_torque(clutch, shifts, engine, t, v, lib=esym))
+    damper = mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
+        markerNumbers=[spin_marker(mbs, input_node), disc_marker],
+        stiffness=clutch.damper_stiffness, damping=clutch.damper_damping))
+    return ClutchParts(disc, input_node, int(friction), int(damper)), [func]
+
+
+# ---------------------------------------------------------------------------- vehicle
+def road_load(vehicle: Vehicle, omega, tanh=np.tanh):
+    """Road load on the vehicle [N·m], opposing ω: T0 tanh(ω/ω_s) + c_v ω (drag law,
+    physics.md §7)."""
+    return vehicle.rolling_torque * tanh(omega * (1.0 / vehicle.smoothing_speed)) + vehicle.viscous * omega
+
+
+@dataclass
+class VehicleParts:
+    node: int
+    shaft_node: int
+
+
+def add_vehicle(mbs, ground_marker: int, shaft_node: int, vehicle: Vehicle, speed: float):
+    """Vehicle inertia on a drive-shaft spring-damper from ``shaft_node``'s spin,
+    road load against the ground. Returns (parts, [funcs])."""
+    node, marker = add_rotor(mbs, vehicle.inertia, speed)
+    mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
+        markerNumbers=[spin_marker(mbs, shaft_node), marker],
+        stiffness=vehicle.driveshaft_stiffness, damping=vehicle.driveshaft_damping))
+    _, func = add_speed_law(mbs, ground_marker, marker, lambda t, v: road_load(vehicle, v, tanh=esym.tanh))
+    return VehicleParts(node, shaft_node), [func]
 
 
 @dataclass
