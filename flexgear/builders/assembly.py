@@ -347,7 +347,8 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
             g = gb.gear(gname)
             link, func = drivetrain.add_synchronizer(
                 mbs, sync.name, gname, sn.nodes[nearest(sn.stations, g.z_position)], gear_node[gname],
-                sync.stiffness, sync.damping, gname in engaged0, sync.model, sync.capacity, sync.slip_speed)
+                sync.stiffness, sync.damping, gname in engaged0, sync.model, sync.capacity, sync.slip_speed,
+                sync.engage_time)
             syncs.append(link)
             if func is not None:
                 keep.append(func)

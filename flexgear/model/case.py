@@ -126,7 +126,7 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
                 "tilt_stiffness_Nm_per_rad", "radial_damping_N_s_per_m", "axial_damping_N_s_per_m",
                 "tilt_damping_Nm_s_per_rad", "radial_clearance_mm"),
     "synchronizer": ("name", "shaft", "gears", "stiffness_Nm_per_rad", "damping_Nm_s_per_rad", "model",
-                     "capacity_Nm", "slip_speed_rad_s"),
+                     "capacity_Nm", "slip_speed_rad_s", "engage_time_s"),
     "engine": ("shaft", "mode", "mean_speed_rpm", "order", "acceleration_amplitude_rad_s2",
                "mean_torque_Nm", "torque_amplitude_Nm", "speed_profile_rpm"),
     "load": ("shaft", "torque_Nm", "ramp_time_s"),
@@ -767,6 +767,7 @@ class _Loader:
             model=t.string("model", Synchronizer.model, choices=("spring", "friction")),
             capacity=t.number("capacity_Nm", Synchronizer.capacity, check=_gt(0)),
             slip_speed=t.number("slip_speed_rad_s", Synchronizer.slip_speed, check=_gt(0)),
+            engage_time=t.number("engage_time_s", Synchronizer.engage_time, check=_ge(0)),
         )
         return s
 

@@ -194,7 +194,9 @@ class Synchronizer:
     together, e.g. engaged at t = 0). model "friction": a cone clutch,
     T = capacity · tanh(Δω / slip_speed) [N·m] — it brings a gear to its shaft's speed
     at a limited torque and then holds it with a slip of slip_speed·atanh(T/capacity)
-    (for shifts). Not an ideal constraint either way, so the lock torque is a channel.
+    (for shifts); its capacity rises linearly over engage_time [s] from the moment
+    of engagement (0: at once) — the build-up of the shift force on the cone.
+    Not an ideal constraint either way, so the lock torque is a channel.
     """
 
     name: str
@@ -205,6 +207,7 @@ class Synchronizer:
     model: Literal["spring", "friction"] = "spring"
     capacity: float = 1000.0  # N·m, friction model: torque it can transmit
     slip_speed: float = 0.05  # rad/s, friction model: regularisation speed ω_s
+    engage_time: float = 0.0  # s, friction model: capacity ramp after engagement
 
 
 @dataclass(frozen=True)

@@ -1,7 +1,8 @@
 """A gear shift with friction synchronizers (model = "friction"): the six-speed
 transaxle from 3rd to 4th at constant engine speed. Before the shift the overall
 ratio is 3rd's, after it 4th's (both × final drive 1), and while the new
-synchronizer slips it transmits at most its capacity."""
+synchronizer slips it transmits at most its capacity — with the capacity applied at
+once, and ramped over engage_time = 10 ms (then at most capacity · (t − t_s)/10 ms)."""
 from __future__ import annotations
 
 from dataclasses import replace
@@ -20,10 +21,11 @@ T_SHIFT, END = 0.06, 0.16
 CAPACITY = 1500.0  # N·m
 
 
-@pytest.fixture(scope="module")
-def shifted():
+@pytest.fixture(scope="module", params=[0.0, 0.01], ids=["step", "ramp"])
+def shifted(request):
     case = load_case(CASE)
-    syncs = tuple(replace(s, model="friction", capacity=CAPACITY, slip_speed=0.05) for s in case.gearbox.synchronizers)
+    syncs = tuple(replace(s, model="friction", capacity=CAPACITY, slip_speed=0.05, engage_time=request.param)
+                  for s in case.gearbox.synchronizers)
     man = replace(case.manoeuvre, shifts=(ShiftEvent(0.0, ("third_wheel",)), ShiftEvent(T_SHIFT, ("fourth_wheel",))))
     case = replace(case, gearbox=replace(case.gearbox, synchronizers=syncs), manoeuvre=man)
     return case, run(get_builder("equivalent").build(case), case.solver, end_time=END, progress=False)
@@ -49,6 +51,12 @@ def test_synchronizer_torque_is_limited_by_its_capacity(shifted):
     t4 = r.channel("synchronizer/fourth_wheel/torque")
     t3 = r.channel("synchronizer/third_wheel/torque")
     assert np.max(np.abs(t4)) <= CAPACITY * (1 + 1e-9)
+    tau = case.gearbox.synchronizers[0].engage_time
+    if tau > 0.0:
+        limit = CAPACITY * np.clip((r.time - T_SHIFT) / tau, 0.0, 1.0)
+        assert np.all(np.abs(t4) <= limit * (1 + 1e-9) + 1e-9)
+        i = int(np.argmax(np.abs(t4)))  # slipping up to here: the ramp limit is what it transmits
+        assert abs(t4[i]) >= 0.95 * limit[i] and limit[i] < CAPACITY
     assert np.all(t4[r.time < T_SHIFT] == 0.0) and np.all(t3[r.time > T_SHIFT + 1e-9] == 0.0)
     # after the shift the 4th-gear synchronizer carries the load torque scaled to output 1:
     # T_sync = T_load / (final drive ratio)

@@ -249,9 +249,10 @@ class SynchronizerLink:
     """A loose gear's synchronizer coupling.
 
     model "spring": stiff torsional spring-damper (stiffness, damping); "friction":
-    T = capacity · tanh(Δω / slip_speed) (a compiled law whose connector "stiffness"
-    parameter carries the capacity, 0 = open). history : list of (time, stiffness,
-    damping, offset) set by shift actions; the lock torque channel uses it.
+    T = capacity · r(t) · tanh(Δω / slip_speed) with r(t) = min((t − t_on)/engage_time,
+    1) (a compiled law; the connector's "stiffness" parameter carries the capacity,
+    0 = open, and its "offset" the engagement time t_on). history : list of (time,
+    stiffness, damping, offset) set by shift actions; the lock torque channel uses it.
     """
 
     name: str
@@ -264,13 +265,14 @@ class SynchronizerLink:
     model: str = "spring"
     capacity: float = 0.0
     slip_speed: float = 1.0
+    engage_time: float = 0.0
     history: list = field(default_factory=list)
 
     def set_engaged(self, mbs, t: float, engaged: bool) -> None:
         """Engage or open. Spring: offset = current relative angle (no jump);
-        friction: capacity on or off."""
+        friction: capacity on (ramped from t) or off."""
         if self.model == "friction":
-            k, c, off = (self.capacity if engaged else 0.0), 0.0, 0.0
+            k, c, off = (self.capacity if engaged else 0.0), 0.0, t
         elif engaged:
             rel = (mbs.GetNodeOutput(self.gear_node, exudyn.OutputVariableType.Coordinates)[SPIN]
                    - mbs.GetNodeOutput(self.shaft_node, exudyn.OutputVariableType.Coordinates)[SPIN])
@@ -284,35 +286,47 @@ class SynchronizerLink:
 
     def torque(self, time, rel_angle, rel_speed) -> np.ndarray:
         """Torque transmitted by the coupling [N·m] (positive: the gear runs ahead)."""
-        out = np.zeros_like(np.asarray(time, float))
+        time = np.asarray(time, float)
+        out = np.zeros_like(time)
         for i, (t0, k, c, off) in enumerate(self.history):
             t1 = self.history[i + 1][0] if i + 1 < len(self.history) else np.inf
             sel = (time >= t0) & (time < t1)
             if self.model == "friction":
-                out[sel] = k * np.tanh(rel_speed[sel] / self.slip_speed)
+                out[sel] = (k * friction_ramp(time[sel], off, self.engage_time)
+                            * np.tanh(rel_speed[sel] / self.slip_speed))
             else:
                 out[sel] = k * (rel_angle[sel] - off) + c * rel_speed[sel]
         return out
 
 
+def friction_ramp(t, t_on: float, engage_time: float, lib=np):
+    """Share of the synchronizer capacity applied: min((t − t_on)/engage_time, 1)
+    (1 at once when engage_time = 0); t_on may be symbolic."""
+    if engage_time <= 0.0:
+        return 1.0 + 0.0 * t
+    return _clamp01((t - t_on) * (1.0 / engage_time), lib)
+
+
 def add_synchronizer(mbs, name: str, gear: str, shaft_node: int, gear_node: int,
                      stiffness: float, damping: float, engaged: bool, model: str = "spring",
-                     capacity: float = 0.0, slip_speed: float = 1.0):
-    """Returns (link, compiled function or None)."""
+                     capacity: float = 0.0, slip_speed: float = 1.0, engage_time: float = 0.0):
+    """Returns (link, compiled function or None). Engaged at t = 0: the friction
+    capacity applies at once (the gear already turns with its shaft)."""
     m0, m1 = spin_marker(mbs, shaft_node), spin_marker(mbs, gear_node)
     func = None
     if model == "friction":
         k, c = (capacity if engaged else 0.0), 0.0
+        off0 = -engage_time  # engaged at t = 0: full capacity from the start
 
         def law(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset):
-            return stiffness * esym.tanh(velocity * (1.0 / slip_speed))
+            return stiffness * friction_ramp(t, offset, engage_time, lib=esym) * esym.tanh(velocity * (1.0 / slip_speed))
         func = compile_user_function(mbs, law, "springForceUserFunction", "ObjectConnectorCoordinateSpringDamper")
         item = mbs.AddObject(ObjectConnectorCoordinateSpringDamper(markerNumbers=[m0, m1], stiffness=k,
-                                                                   springForceUserFunction=func))
+                                                                   offset=off0, springForceUserFunction=func))
     else:
-        k, c = (stiffness, damping) if engaged else (0.0, 0.0)
+        k, c, off0 = ((stiffness, damping) if engaged else (0.0, 0.0)) + (0.0,)
         item = mbs.AddObject(ObjectConnectorCoordinateSpringDamper(markerNumbers=[m0, m1], stiffness=k, damping=c))
     link = SynchronizerLink(name, gear, int(item), shaft_node, gear_node, stiffness, damping, model, capacity,
-                            slip_speed)
-    link.history.append((0.0, k, c, 0.0))
+                            slip_speed, engage_time)
+    link.history.append((0.0, k, c, off0))
     return link, func
