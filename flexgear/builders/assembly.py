@@ -363,7 +363,10 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
     # sensors: every rigid-body node and every mesh's auxiliary node
     sensors = {}
     rotors = [p.disc_node if k == "clutch" else p.node for k, p in drive.items()]
-    for n in list(node_ref) + [h.aux_node for h in meshes] + rotors:
+    # modal nodes whose coordinates the bearing channels need (rings condensed into the superelement)
+    modal_nodes = [sn.modal_node for sn in shafts.values() if sn.modal_node is not None
+                   and any(m.shape[1] > 6 * len(sn.nodes) for m in sn.bearing_maps.values())]
+    for n in list(node_ref) + [h.aux_node for h in meshes] + rotors + modal_nodes:
         sensors[n] = (int(mbs.AddSensor(SensorNode(nodeNumber=n, outputVariableType=OVT.Coordinates,
                                                    storeInternal=True, writeToFile=False))),
                       int(mbs.AddSensor(SensorNode(nodeNumber=n, outputVariableType=OVT.Coordinates_t,
@@ -505,9 +508,10 @@ def _channels(case, shafts, gear_node, meshes, syncs, engine_kind) -> dict[str, 
         m = sn.bearing_maps[b.name]
         k, c = bearing_stiffness(b)
         kp, dp = (k @ m)[:3], (c @ m)[:3]  # force on the housing: k u_P + c u̇_P
+        nodes = list(sn.nodes) + ([sn.modal_node] if m.shape[1] > 6 * len(sn.nodes) else [])  # condensed ring
         for axis, key in enumerate("xyz"):
             ch[f"bearing/{b.name}/{key}"] = ChannelSpec(
-                "N", lambda r, nodes=list(sn.nodes), kp=kp, dp=dp, a=axis:
+                "N", lambda r, nodes=nodes, kp=kp, dp=dp, a=axis:
                 np.hstack([r.q[n] for n in nodes]) @ kp[a] + np.hstack([r.v[n] for n in nodes]) @ dp[a],
                 "force from the shaft on the housing")
     for link in syncs:

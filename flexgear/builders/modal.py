@@ -35,6 +35,7 @@ from flexgear.model.gearbox import Shaft
 DEFAULT_CACHE = Path(__file__).resolve().parents[2] / "meshes" / "cache"
 N_CHECK = 12  # free-free frequencies of the full FE and of the reduced model, stored with the basis
 DEFAULT_MODES = 20  # 12 leaves the torsion of 50 mm overhangs out: +1.5 % (tests/fe)
+_FROM_CASE = object()  # ModalBuilder(cutoff_hz=...) default: the case's [solver] fixed_interface_cutoff_hz
 
 
 def project_out_spin(K: np.ndarray, n_rings: int) -> np.ndarray:
@@ -49,6 +50,48 @@ def project_out_spin(K: np.ndarray, n_rings: int) -> np.ndarray:
     return 0.5 * (Kp + Kp.T)
 
 
+def condense_rings(K: np.ndarray, M: np.ndarray, D: np.ndarray, boundary: np.ndarray,
+                   cutoff_hz: float | None, shares: np.ndarray | None = None):
+    """A second Craig-Bampton step on an assembled superelement (Craig & Bampton
+    1968, the formulas of fe/craig_bampton.craig_bampton, dense): the coordinates
+    ``boundary`` stay physical; the rest (rings that carry only a bearing — its
+    springs already in K, D — and the fixed-interface coordinates) become
+    Ψ = −K_ii⁻¹K_ib constraint modes plus the fixed-interface modes of
+    (K_ii, M_ii) whose frequency lies below ``cutoff_hz`` (None: all of them, an
+    exact change of coordinates). Returns (T, K', M', D', hz, shares') with x = T x',
+    x' = [boundary in the given order; kept modes] and shares' the kinetic-energy
+    weighted bending/torsion/axial shares of the kept modes (ring DOFs by their
+    direction, old modal coordinates by ``shares``)."""
+    import scipy.linalg
+
+    n = K.shape[0]
+    b = np.asarray(boundary, int)
+    i = np.setdiff1d(np.arange(n), b)
+    Kii, Kib, Mii = K[np.ix_(i, i)], K[np.ix_(i, b)], M[np.ix_(i, i)]
+    psi = -scipy.linalg.solve(Kii, Kib, assume_a="pos")
+    w2, phi = scipy.linalg.eigh(Kii, Mii)
+    hz = np.sqrt(np.maximum(w2, 0.0)) / (2.0 * np.pi)
+    keep = np.ones(hz.size, bool) if cutoff_hz is None else hz < cutoff_hz
+    phi, hz = phi[:, keep], hz[keep]
+    T = np.zeros((n, b.size + phi.shape[1]))
+    T[b, np.arange(b.size)] = 1.0
+    T[np.ix_(i, np.arange(b.size))] = psi
+    T[np.ix_(i, b.size + np.arange(phi.shape[1]))] = phi
+
+    def sym(A):
+        A = T.T @ A @ T
+        return 0.5 * (A + A.T)
+    kinds = np.zeros((n, 3))
+    for j in range(n):
+        kinds[j] = [1.0, 0.0, 0.0] if j % 6 in (0, 1, 3, 4) else ([0.0, 0.0, 1.0] if j % 6 == 2 else [0.0, 1.0, 0.0])
+    n_rings_dofs = n - (0 if shares is None else shares.shape[0])
+    if shares is not None:
+        kinds[n_rings_dofs:] = shares
+    weight = phi ** 2 * np.diag(Mii)[:, None]
+    new_shares = (weight.T @ kinds[i]) / np.maximum(weight.sum(axis=0), 1e-300)[:, None]
+    return T, sym(K), sym(M), sym(D), hz, new_shares
+
+
 def _rounded(values):
     return None if values is None else [round(float(f), 1) for f in values]
 
@@ -57,13 +100,17 @@ class ModalShafts:
     """Shaft discretization of the modal model (see module docstring)."""
 
     def __init__(self, n_modes: int = DEFAULT_MODES, mesh_size: float | None = None,
-                 cache_dir: str | Path | None = DEFAULT_CACHE):
+                 cache_dir: str | Path | None = DEFAULT_CACHE, cutoff_hz: float | None = None):
         self.n_modes = int(n_modes)
         self.mesh_size = mesh_size
         self.cache_dir = Path(cache_dir) if cache_dir is not None else None
+        self.cutoff_hz = cutoff_hz
+        self.kept_hz: dict[str, np.ndarray] = {}  # per shaft, with a cutoff: frequencies of the kept modes
         self._bases: dict = {}
 
-    def stations(self, case: Case, shaft: Shaft) -> list[float]:
+    def rings(self, case: Case, shaft: Shaft) -> list[float]:
+        """Ring positions of the Craig-Bampton basis: the equivalent model's
+        stations (gear seats, engine / load end, extra stations) and the bearings."""
         zs = SegmentedShafts().stations(case, shaft)
         zs += [b.z_position for b in case.gearbox.bearings_on(shaft.name)]
         out: list[float] = []
@@ -71,6 +118,15 @@ class ModalShafts:
             if not out or z - out[-1] > MERGE_TOLERANCE:
                 out.append(float(z))
         return out
+
+    def stations(self, case: Case, shaft: Shaft) -> list[float]:
+        """The station nodes: every ring; with a cutoff, the rings that carry only a
+        bearing are condensed into the superelement (:func:`condense_rings`)."""
+        rings = self.rings(case, shaft)
+        if self.cutoff_hz is None:
+            return rings
+        keep = SegmentedShafts().stations(case, shaft)
+        return [rings[nearest(rings, z)] for z in keep]
 
     def lumps(self, case: Case, shaft: Shaft, stations: list[float]) -> list[Lump]:
         """The shaft's inertia is in the reduced mass matrix: stations carry only
@@ -110,22 +166,35 @@ class ModalShafts:
         return basis
 
     def stiffness(self, case: Case, shaft: Shaft, stations: list[float]) -> ShaftStiffness:
-        basis = self.basis(shaft, stations)
-        n = len(stations)
+        """Reduced K (spin projected out), M, D = βK over the rings and modal
+        coordinates, bearings added on their rings; with a cutoff, then
+        :func:`condense_rings` to ``stations`` + the modes below the cutoff
+        (bearing maps then span the modal coordinates too)."""
+        rings = self.rings(case, shaft)
+        basis = self.basis(shaft, rings)
+        n = len(rings)
         K = project_out_spin(np.array(basis.K, dtype=float), n)
         M = np.array(basis.M, dtype=float)
         D = shaft.damping_beta * K
         maps = {}
         for b in case.gearbox.bearings_on(shaft.name):
-            i = nearest(stations, b.z_position)
-            m = np.zeros((6, 6 * n))
+            i = nearest(rings, b.z_position)
+            m = np.zeros((6, K.shape[0]))
             m[:, 6 * i:6 * i + 6] = np.eye(6)
             k, c = bearing_stiffness(b)
             dofs = np.arange(6 * i, 6 * i + 6)
             K[np.ix_(dofs, dofs)] += k
             D[np.ix_(dofs, dofs)] += c
             maps[b.name] = m
-        return ShaftStiffness(K, D, maps, M=M, n_modal=basis.n_modes, modal_shares=basis.mode_shares)
+        if self.cutoff_hz is None:
+            return ShaftStiffness(K, D, {k: m[:, :6 * n] for k, m in maps.items()}, M=M, n_modal=basis.n_modes,
+                                  modal_shares=basis.mode_shares)
+        kept = [nearest(rings, z) for z in stations]
+        boundary = np.concatenate([np.arange(6 * r, 6 * r + 6) for r in kept])
+        T, K, M, D, hz, shares = condense_rings(K, M, D, boundary, self.cutoff_hz, basis.mode_shares)
+        self.kept_hz[shaft.name] = hz
+        return ShaftStiffness(K, D, {k: m @ T for k, m in maps.items()}, M=M, n_modal=hz.size,
+                              modal_shares=shares)
 
 
 class ModalBuilder(LumpedBuilder):
@@ -137,8 +206,9 @@ class ModalBuilder(LumpedBuilder):
 
     def __init__(self, linear_twin: bool = False, exact_bodies: bool = False, n_modes: int | None = None,
                  mesh_size: float | None = None, cache_dir: str | Path | None = DEFAULT_CACHE,
-                 formulation: str | None = None):
+                 formulation: str | None = None, cutoff_hz=_FROM_CASE):
         super().__init__(linear_twin=linear_twin, exact_bodies=exact_bodies)
+        self.cutoff_hz = cutoff_hz
         if formulation not in (None, "superelement", "ffrf"):
             raise ValueError(f"unknown modal formulation {formulation!r}; choose superelement or ffrf")
         self.n_modes, self.mesh_size, self.cache_dir = n_modes, mesh_size, cache_dir
@@ -155,17 +225,23 @@ class ModalBuilder(LumpedBuilder):
                                mesh_size=self.mesh_size, cache_dir=self.cache_dir).build(case)
         n = self.n_modes if self.n_modes is not None else case.solver.fixed_interface_modes
         h = self.mesh_size if self.mesh_size is not None else case.solver.mesh_size
-        if (n, h) not in self._discretizations:
-            self._discretizations[n, h] = ModalShafts(n, h, self.cache_dir)
-        self.discretization = self._discretizations[n, h]
+        cut = self.cutoff_hz if self.cutoff_hz is not _FROM_CASE else case.solver.fixed_interface_cutoff
+        if (n, h, cut) not in self._discretizations:
+            self._discretizations[n, h, cut] = ModalShafts(n, h, self.cache_dir, cut)
+        self.discretization = d = self._discretizations[n, h, cut]
         built = super().build(case)
         bases = {}
         for shaft in case.gearbox.shafts:
-            b = self.discretization.basis(shaft, self.discretization.stations(case, shaft))
+            b = d.basis(shaft, d.rings(case, shaft))
             bases[shaft.name] = {"rings_z_m": [float(z) for z in b.ring_z], "modes": b.n_modes,
                                  "fixed_interface_hz": [round(float(f), 1) for f in b.fixed_interface_hz],
                                  "full_fe_free_free_hz": _rounded(b.full_hz),
                                  "reduced_free_free_hz": _rounded(b.reduced_hz)}
-        built.info.update(formulation="superelement", fixed_interface_modes=n, mesh_size_m=h, shafts=bases,
+            if cut is not None:
+                kept = d.kept_hz[shaft.name]
+                bases[shaft.name].update(modes=int(kept.size), kept_hz=[round(float(f), 1) for f in kept],
+                                         stations_z_m=[float(z) for z in d.stations(case, shaft)])
+        built.info.update(formulation="superelement", fixed_interface_modes=n, fixed_interface_cutoff_hz=cut,
+                          mesh_size_m=h, shafts=bases,
                           dof=built.info["dof"] + sum(v["modes"] for v in bases.values()))
         return built

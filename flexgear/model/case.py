@@ -94,6 +94,7 @@ _UNITS: dict[str, tuple[float, str]] = {
     "_rad_s2": (1.0, "rad/s²"),
     "_Nm": (1.0, "N·m"),
     "_s": (1.0, "s"),
+    "_hz": (1.0, "Hz"),
     # N/mm^e: the factor depends on the exponent e, applied by the caller.
     "_N_per_mm_e": (1.0, "N/mm^e"),
 }
@@ -137,7 +138,8 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "drag": ("gear", "constant_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad", "reference"),
     "shift": ("time_s", "engaged"),
     "solver": ("end_time_s", "step_size_s", "output_period_s", "integrator", "spectral_radius",
-               "newton_tolerance", "mesh_size_mm", "fixed_interface_modes", "modal_formulation"),
+               "newton_tolerance", "mesh_size_mm", "fixed_interface_modes", "fixed_interface_cutoff_hz",
+               "modal_formulation"),
 }
 
 
@@ -783,6 +785,8 @@ class _Loader:
             newton_tolerance=t.number("newton_tolerance", d.newton_tolerance, check=_within(0, 1e-2, True)),
             mesh_size=t.number("mesh_size_mm", None, check=_gt(0), what="Tet10 element size [mm]"),
             fixed_interface_modes=t.integer("fixed_interface_modes", d.fixed_interface_modes, check=_ge(0)),
+            fixed_interface_cutoff=t.number("fixed_interface_cutoff_hz", None, check=_gt(0),
+                                            what="modal superelement: highest kept mode [Hz]"),
             modal_formulation=t.string("modal_formulation", d.modal_formulation, choices=("superelement", "ffrf")),
         )
         if not s.step_size < s.output_period:

@@ -70,7 +70,7 @@ def test_free_shaft_frequencies_agree(case, ffrf):
     What is left is round-off (measured ≤ 1e-11 without the hubs) and the hubs
     (HUB_MASS_FRACTION = 1e-12 of the shaft mass per station: ≤ 2e-10, in the
     highest, ring-local modes)."""
-    se = ModalBuilder()
+    se = ModalBuilder(cutoff_hz=None)
     for shaft in case.gearbox.shafts:
         sub = _free_shaft(case, shaft)
         f_se, f_ff = _frequencies(se.build(sub)), _frequencies(ffrf.build(sub))
@@ -94,7 +94,7 @@ def test_hub_does_not_change_frequencies(case):
 
 
 def test_same_channels_as_the_superelement(case, ffrf):
-    se, ff = ModalBuilder().build(case), ffrf.build(case)
+    se, ff = ModalBuilder(cutoff_hz=None).build(case), ffrf.build(case)
     assert ff.model == se.model == "modal"
     assert ff.info["formulation"] == "ffrf" and se.info["formulation"] == "superelement"
     assert set(ff.channels) == set(se.channels)
@@ -139,7 +139,7 @@ def test_loaded_pair_mesh_force_agrees(ffrf_settings):
     superelement model's (measured 1.4e-4; no rattle, so the histories stay
     together)."""
     case = pair_case(end_time=0.006)
-    se = runner.run(ModalBuilder().build(case), case.solver, progress=False).window(0.003, 0.006)
+    se = runner.run(ModalBuilder(cutoff_hz=None).build(case), case.solver, progress=False).window(0.003, 0.006)
     ff = runner.run(FfrfBuilder().build(case), case.solver, progress=False).window(0.003, 0.006)
     x, y = ff.channel("mesh/pair/normal"), se.channel("mesh/pair/normal")
     assert _rms(y) > 100.0
@@ -156,7 +156,7 @@ def test_three_speed_mesh_forces_agree(case, ffrf, ffrf_settings):
     only their RMS force is compared: within 15 % (measured 6 % and 2 %; the
     superelement at h/2 is 42 % off on the second mesh)."""
     end = 0.02
-    se = runner.run(ModalBuilder().build(case), case.solver, end_time=end, progress=False)
+    se = runner.run(ModalBuilder(cutoff_hz=None).build(case), case.solver, end_time=end, progress=False)
     ff = runner.run(ffrf.build(case), case.solver, end_time=end, progress=False)
     assert ff.info["status"] == "completed"
     for name in ("constant", "third"):
