@@ -4,8 +4,10 @@
 
 1. Mesh + assemble + reduce one ~30k-DOF shaft (d 40 × L 400 mm, rings at 0, 50,
    200, 350 mm, 20 fixed-interface modes), each stage timed, no cache.
-2. Three-speed gearbox: µs/step of the equivalent and the modal (superelement)
-   model over --end-time, after the build (bases cached as in normal use).
+2. Three-speed gearbox and six-speed transaxle: µs/step of the equivalent and the
+   modal (superelement) model, with the case's fixed-interface cutoff and with all
+   20 modes and every ring, over --end-time, after the build (bases cached as in
+   normal use).
 """
 from __future__ import annotations
 
@@ -41,21 +43,28 @@ def stage_timings() -> None:
 
 
 def gearbox_timings(end_time: float) -> None:
+    from flexgear.builders.modal import ModalBuilder
     from flexgear.builders.registry import get_builder
     from flexgear.model.case import load_case
     from flexgear.simulation.runner import run
 
-    case = load_case(ROOT / "cases" / "three_speed_gearbox.toml")
-    walls = {}
-    for name in ("equivalent", "modal"):
-        t0 = time.perf_counter()
-        built = get_builder(name).build(case)
-        t_build = time.perf_counter() - t0
-        r = run(built, case.solver, end_time=end_time, progress=False)
-        walls[name] = r.info["wall_time_s"]
-        print(f"three_speed {name:<11} build {t_build:5.1f} s  {r.info['us_per_step']:7.1f} µs/step  "
-              f"{r.info['wall_time_s'] / r.info['simulated_time_s']:6.2f} s/s  ({r.info['dof']} DOF)", flush=True)
-    print(f"modal superelement / equivalent wall time: {walls['modal'] / walls['equivalent']:.2f}")
+    for case_name in ("three_speed_gearbox", "six_speed_transaxle"):
+        case = load_case(ROOT / "cases" / f"{case_name}.toml")
+        walls = {}
+        variants = (("equivalent", get_builder("equivalent")),
+                    (f"modal, cutoff {case.solver.fixed_interface_cutoff:g} Hz", ModalBuilder()),
+                    ("modal, all 20 modes", ModalBuilder(cutoff_hz=None)))
+        for label, builder in variants:
+            t0 = time.perf_counter()
+            built = builder.build(case)
+            t_build = time.perf_counter() - t0
+            r = run(built, case.solver, end_time=end_time, progress=False)
+            walls[label] = r.info["wall_time_s"]
+            print(f"{case_name} {label:<26} build {t_build:5.1f} s  {r.info['us_per_step']:7.1f} µs/step  "
+                  f"{r.info['wall_time_s'] / r.info['simulated_time_s']:6.2f} s/s  ({r.info['dof']} DOF)", flush=True)
+        eq = walls.pop("equivalent")
+        for label, w in walls.items():
+            print(f"{case_name} {label} / equivalent wall time: {w / eq:.2f}")
 
 
 def main(argv=None) -> int:
