@@ -35,7 +35,7 @@ def impact_law(case: Case, mesh: GearMesh) -> ContactLaw:
                                    geo.base_helix_angle)
     return ContactLaw(kind="impact", backlash=mesh.backlash, stiffness=float(k), exponent=p.exponent,
                       max_damping=p.max_damping, penetration_depth=p.penetration_depth,
-                      pinion_teeth=gp.teeth)
+                      pinion_teeth=gp.teeth, transmission_error=mesh.transmission_error)
 
 
 def single_pair_stiffness(case: Case, mesh: GearMesh) -> tuple[float, float]:
@@ -76,4 +76,4 @@ def linear_law(case: Case, mesh: GearMesh) -> ContactLaw:
     else:
         c = mesh_damping(mesh.damping_ratio, k_mean, gp.polar_inertia, gw.polar_inertia, rbp, rbw)
     return ContactLaw(kind="linear", backlash=mesh.backlash, stiffness=float(k_mean), damping=float(c),
-                      pinion_teeth=gp.teeth, harmonics=harmonics)
+                      pinion_teeth=gp.teeth, harmonics=harmonics, transmission_error=mesh.transmission_error)

@@ -121,7 +121,7 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "bushing": ("radial_stiffness_N_per_m", "axial_stiffness_N_per_m", "tilt_stiffness_Nm_per_rad",
                 "radial_damping_N_s_per_m", "axial_damping_N_s_per_m", "tilt_damping_Nm_s_per_rad"),
     "mesh": ("name", "gears", "backlash_mm", "stiffness", "stiffness_N_per_m", "damping_ratio",
-             "damping_N_s_per_m", "time_varying", "impact"),
+             "damping_N_s_per_m", "time_varying", "impact", "transmission_error_um"),
     "impact": ("stiffness_N_per_mm_e", "exponent", "max_damping_N_s_per_mm", "penetration_depth_mm"),
     "bearing": ("name", "shaft", "z_mm", "radial_stiffness_N_per_m", "axial_stiffness_N_per_m",
                 "tilt_stiffness_Nm_per_rad", "radial_damping_N_s_per_m", "axial_damping_N_s_per_m",
@@ -654,6 +654,11 @@ class _Loader:
         if ratio is not None and damping is not None:
             t.fail("damping_N_s_per_m", "give either damping_ratio or damping_N_s_per_m, not both")
         time_varying = t.boolean("time_varying", k_number is None)
+        te = t.array("transmission_error_um", [], what="peak amplitudes [µm] at 1, 2, ... x the mesh frequency")
+        for j, v in enumerate(te):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+                self.fail(f"{t.field('transmission_error_um')}[{j}]", f"expected a number >= 0 (µm), got {v!r}")
+        transmission_error = tuple(1e-6 * float(v) for v in te)
 
         it = t.subtable("impact", "impact")
         if it is None:
@@ -670,7 +675,8 @@ class _Loader:
             )
         return GearMesh(name=name, pinion=g1.name, wheel=g2.name, backlash=backlash, stiffness=stiffness,
                         damping_ratio=GearMesh.damping_ratio if ratio is None else ratio,
-                        time_varying=time_varying, impact=impact, damping=damping)
+                        time_varying=time_varying, impact=impact, damping=damping,
+                        transmission_error=transmission_error)
 
     def _check_pair(self, t: _Table, g1: Gear, g2: Gear, shaft_by: dict) -> None:
         deg = 180.0 / math.pi

@@ -151,6 +151,9 @@ class GearMesh:
     damping_ratio ζ [-] (physics.md §5). time_varying: k follows the mesh phase.
     damping : mesh damping coefficient c [N·s/m] along the line of action; when not
     None it replaces c = 2 ζ √(k m_e) (seed 001 Table 1 gives c per gear pair).
+    transmission_error : peak amplitudes e_n [m] of the static transmission error at
+    n × the mesh frequency, e(φ) = Σ e_n cos(n z_p φ_pinion) (seed 001 eq. 1;
+    manufacturing deviations, not modelled by the stiffness law).
     """
 
     name: str
@@ -162,6 +165,7 @@ class GearMesh:
     time_varying: bool = True
     impact: ImpactParameters = field(default_factory=ImpactParameters)
     damping: float | None = None
+    transmission_error: tuple[float, ...] = ()
 
 
 @dataclass(frozen=True)

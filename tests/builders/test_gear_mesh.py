@@ -430,3 +430,36 @@ def test_free_wheeling_pair_inside_backlash_carries_nothing(builder):
     w_wheel = -case.manoeuvre.engine.mean_speed * gb.gear("pinion").teeth / gb.gear("wheel").teeth
     # 1e-7: a decade above the runner's Newton tolerance (relative 1e-8), far below any torque
     np.testing.assert_allclose(r.channel("gear/wheel/speed"), w_wheel, rtol=1e-7)
+
+
+@pytest.mark.parametrize("builder", ["equivalent", "rigid"])
+def test_transmission_error_moves_the_loaded_wheel_kinematically(builder):
+    """A static transmission error e(φ) = e_1 cos(z_p φ) (seed 001 eq. 1) on a loaded
+    pair at 20 rad/s, far below its mesh resonance (mesh frequency 400 rad/s against
+    ~10⁴ rad/s: the dynamic amplification 1/(1 − (ω_m/ω_n)²) is ~0.2 %): the contact
+    force stays nearly constant, so the wheel follows the error kinematically,
+    δθ_w = e / r_bw — its speed ripples at the mesh frequency with amplitude
+    e_1 z_p Ω / r_bw (0.0189 rad/s here). Without the error the ripple is < 2 % of
+    that."""
+    e1 = 2.0e-6
+    base = pair_case(speed=20.0, time_varying=False, load=LOAD, end_time=0.12)
+    mesh = replace(base.gearbox.meshes[0], damping_ratio=ZETA)
+    base = replace(base, gearbox=replace(base.gearbox, meshes=(mesh,)))
+    case = replace(base, gearbox=replace(base.gearbox, meshes=(replace(mesh, transmission_error=(e1,)),)))
+    window = (0.12 - 3 * 2 * math.pi / 400.0, 0.12)  # the last three mesh periods
+    r = run(get_builder(builder).build(case), case.solver, progress=False).window(*window)
+    r0 = run(get_builder(builder).build(base), base.solver, progress=False).window(*window)
+    omega = case.manoeuvre.engine.mean_speed
+    w_m = case.gearbox.gear("pinion").teeth * omega
+
+    def ripple(res):
+        w = res.channel("gear/wheel/speed")
+        A = np.column_stack([np.ones_like(res.time), np.cos(w_m * res.time), np.sin(w_m * res.time)])
+        c = np.linalg.lstsq(A, w, rcond=None)[0]
+        return math.hypot(c[1], c[2])
+    expected = e1 * w_m / wheel_geometry(case).base_radius
+    assert expected == pytest.approx(0.0189, abs=0.0002)
+    assert ripple(r) == pytest.approx(expected, rel=1e-2)
+    assert ripple(r0) < 2e-2 * expected
+    # the mean load path is unchanged
+    assert np.mean(r.channel("mesh/pair/normal")) == pytest.approx(np.mean(r0.channel("mesh/pair/normal")), rel=1e-3)

@@ -55,6 +55,11 @@ class ContactLaw:
     driven by the pinion angle φ (physics.md §5).
     kind "impact": F = max(0, K p^e + STEP(p, 0, 0, d_max, C_max) ṗ) for p > 0
     (physics.md §3, seed 003).
+
+    transmission_error: static transmission error e(φ) = Σ_n e_n cos(n z_p φ) [m]
+    along the line of action (seed 001 eq. 1, physics.md §6: x = r_bp θ_p − r_bg θ_g
+    − e): it reduces the drive flank's penetration by e and closes the coast flank's
+    gap by e (both flanks' rates by ė).
     """
 
     kind: Literal["linear", "impact"]
@@ -66,6 +71,7 @@ class ContactLaw:
     exponent: float = 1.5
     max_damping: float = 0.0  # C_max [N·s/m] (impact)
     penetration_depth: float = 1.0e-4  # d_max [m] (impact)
+    transmission_error: tuple[float, ...] = ()  # e_n [m], n = 1, 2, ... (peak, at n × mesh frequency)
 
     def stiffness_at(self, phi):
         """k(φ) [N/m] for the linear law (numpy)."""
@@ -95,12 +101,12 @@ class MeshKinematics:
 
 
 class _Ops:
-    def __init__(self, where, maximum, minimum, cos, const):
-        self.where, self.maximum, self.minimum, self.cos, self.const = where, maximum, minimum, cos, const
+    def __init__(self, where, maximum, minimum, cos, sin, const):
+        self.where, self.maximum, self.minimum, self.cos, self.sin, self.const = where, maximum, minimum, cos, sin, const
 
 
-_NUMPY = _Ops(np.where, np.maximum, np.minimum, np.cos, lambda x: x)
-_SYMBOLIC = _Ops(esym.IfThenElse, esym.max, esym.min, esym.cos, esym.Real)
+_NUMPY = _Ops(np.where, np.maximum, np.minimum, np.cos, np.sin, lambda x: x)
+_SYMBOLIC = _Ops(esym.IfThenElse, esym.max, esym.min, esym.cos, esym.sin, esym.Real)
 
 
 def _linear_stiffness(law: ContactLaw, phi, ops):
@@ -121,10 +127,26 @@ def _flank_force(law: ContactLaw, p, p_t, phi, ops):
     return ops.where(p > zero, ops.maximum(law.stiffness * pp ** law.exponent + c * p_t, zero), zero)
 
 
-def penetrations(law: ContactLaw, s, s_t):
-    """(p_drive, p_coast) and their rates from auxiliary coordinates s, ṡ [m, m/s]."""
+def transmission_error(law: ContactLaw, phi, phi_t, ops=_NUMPY):
+    """(e, ė) [m, m/s] of the static transmission error at pinion angle φ, rate φ̇."""
+    e, e_t = 0.0, 0.0
+    for n, amplitude in enumerate(law.transmission_error, start=1):
+        w = float(n * law.pinion_teeth)
+        e = e + amplitude * ops.cos(phi * w)
+        e_t = e_t - (amplitude * w) * ops.sin(phi * w) * phi_t
+    return e, e_t
+
+
+def penetrations(law: ContactLaw, s, s_t, ops=_NUMPY):
+    """(p_drive, p_coast) and their rates from auxiliary coordinates s, ṡ [m, m/s]
+    (s[4] the pinion angle), the transmission error included."""
     half = 0.5 * law.backlash
-    return ((s[0] - s[1] - half, s[2] - s[3] - half), (s_t[0] - s_t[1], s_t[2] - s_t[3]))
+    pd, pc = s[0] - s[1] - half, s[2] - s[3] - half
+    pd_t, pc_t = s_t[0] - s_t[1], s_t[2] - s_t[3]
+    if law.transmission_error:
+        e, e_t = transmission_error(law, s[4], s_t[4], ops)
+        pd, pc, pd_t, pc_t = pd - e, pc + e, pd_t - e_t, pc_t + e_t
+    return (pd, pc), (pd_t, pc_t)
 
 
 def contact_forces(law: ContactLaw, s, s_t, ops=_NUMPY):
@@ -133,7 +155,7 @@ def contact_forces(law: ContactLaw, s, s_t, ops=_NUMPY):
     s, s_t are sequences of the N_AUX auxiliary coordinates (arrays over time with
     the numpy evaluator, symbolic scalars when recording the compiled function).
     """
-    (pd, pc), (pd_t, pc_t) = penetrations(law, s, s_t)
+    (pd, pc), (pd_t, pc_t) = penetrations(law, s, s_t, ops)
     return _flank_force(law, pd, pd_t, s[4], ops), _flank_force(law, pc, pc_t, s[4], ops)
 
 
