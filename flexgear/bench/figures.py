@@ -92,4 +92,55 @@ def save_comparison_figures(case: Case, results: dict[str, Result], out: Path) -
         ax.legend(fontsize=8)
         ax.set_title(f"{case.name}: spectrum of mesh {mesh.name} (second half, Blackman-Harris)")
         paths.append(_save(fig, out / f"spectrum_{mesh.name}.png"))
+    paths += _drivetrain_figure(case, results, out)
+    if _speed_changes(case):
+        paths += _spectrogram_figures(case, results, out, fmax=max((m.freq_hz for m in markers), default=3000.0))
     return paths
+
+
+def _speed_changes(case: Case) -> bool:
+    """True when the run's speeds change (an engine speed profile or a shift)."""
+    man = case.manoeuvre
+    return bool(man.engine is not None and man.engine.speed_profile) or len(man.shifts) > 1
+
+
+def _spectrogram_figures(case: Case, results: dict[str, Result], out: Path, fmax: float) -> list[Path]:
+    """Order maps: spectrogram (0.1 s Hann segments, 50 % overlap) of every mesh's
+    normal force of one model (modal, else equivalent, else the first)."""
+    from flexgear.analysis.spectrum import plot_spectrogram, spectrogram
+    name = next((m for m in ("modal", "equivalent") if m in results), next(iter(results)))
+    r = results[name]
+    paths = []
+    for mesh in case.gearbox.meshes:
+        ch = f"mesh/{mesh.name}/normal"
+        if ch not in r.channels or r.time[-1] - r.time[0] < 0.2:
+            continue
+        fig = Figure(figsize=(9, 4.5))
+        ax = fig.subplots()
+        nyquist = 0.5 / float(r.time[1] - r.time[0])
+        plot_spectrogram(spectrogram(r.time, r.channel(ch), window="hann", segment_s=0.1), ax=ax,
+                         fmax=min(fmax, nyquist), scale="log", unit="N")
+        ax.set_title(f"{case.name}: spectrogram of mesh {mesh.name} normal force ({name})")
+        paths.append(_save(fig, out / f"spectrogram_{mesh.name}.png"))
+    return paths
+
+
+def _drivetrain_figure(case: Case, results: dict[str, Result], out: Path) -> list[Path]:
+    """Engine and clutch and vehicle channels, overlaid (cases with a clutch or a vehicle)."""
+    rows = [(ch, label, scale) for ch, label, scale in (
+        ("engine/speed", "engine [rpm]", RPM), ("clutch/torque", "clutch torque [N·m]", 1.0),
+        ("clutch/slip_speed", "clutch slip [rad/s]", 1.0), ("vehicle/speed", "vehicle [rad/s]", 1.0),
+        ("vehicle/driveshaft_torque", "drive shaft [N·m]", 1.0))
+        if any(ch in r.channels for r in results.values())]
+    if not rows:
+        return []
+    fig = Figure(figsize=(9, 1.9 * len(rows) + 0.6))
+    axes = fig.subplots(len(rows), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (ch, label, scale) in zip(axes, rows):
+        _overlay(ax, results, ch, scale)
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(f"{case.name}: engine, clutch and vehicle")
+    return [_save(fig, out / "drivetrain.png")]
