@@ -30,24 +30,38 @@ def _free(case, n_modes, **kw):
 
 
 def test_uniform_shaft_cb_frequencies(uniform):
-    """d 40 × L 400 mm steel, free-free, rings at 0, 50, 200, 350 mm, 60 modes:
-    torsion and axial within 0.5 % of n/(2L)√(G/ρ) and n/(2L)√(E/ρ), bending 1–2
-    within 2 % of the Timoshenko frequency equation (fe/beam.py; docs/physics.md §10)."""
+    """d 40 × L 400 mm steel, free-free, rings at the end-face rims (0, 400 mm), 40
+    modes: torsion and axial within 0.5 % of n/(2L)√(G/ρ) and n/(2L)√(E/ρ) (measured
+    +0.01 %, −0.05 %: the rod formula has no lateral inertia, Rayleigh–Love gives
+    6461.66 Hz), bending 1–2 within 2 % of the Timoshenko frequency equation
+    (fe/beam.py; docs/physics.md §10; measured +0.01 / +0.02 %)."""
     shaft = uniform.gearbox.shafts[0]
     mat, L, d = shaft.material, shaft.length, shaft.sections[0].outer_diameter
-    f = _free(uniform, 60)
+    f = _free(uniform, 40)
     torsion = 1 / (2 * L) * math.sqrt(mat.shear_modulus / mat.density)
     axial = 1 / (2 * L) * math.sqrt(mat.youngs_modulus / mat.density)
     bending = timoshenko_free_free_bending_frequencies(mat.youngs_modulus, mat.shear_modulus, mat.density, L, d,
                                                        0.0, n=2)
     assert f["torsion_hz"][0] == pytest.approx(torsion, rel=5e-3)
-    # axial: the four rigid (RBE2) rings also hold the outer circle against the
-    # Poisson contraction of an axial wave, which stiffens it: measured at 60 modes
-    # +0.47 % with one ring, +0.63 % with these four (the full FE without rings is
-    # within 0.5 %: tests/fe). 1 % allowed here for that reason, not for the reduction.
-    assert f["axial_hz"][0] == pytest.approx(axial, rel=1e-2)
-    assert f["axial_hz"][0] > axial
+    assert f["axial_hz"][0] == pytest.approx(axial, rel=5e-3)
     np.testing.assert_allclose(f["bending_hz"][:2], bending, rtol=2e-2)
+
+
+def test_interior_rings_stiffen_the_axial_mode(uniform):
+    """Rigid (RBE2) rings inside the span hold the outer circle against the Poisson
+    contraction of the axial wave: with rings at 50, 200, 350 mm the CB axial mode is
+    +0.6 % above the rod value even with 60 modes (the rings, not the truncation:
+    measured 6505.9 Hz), while torsion (the rim turns rigidly anyway) stays within
+    0.01 %."""
+    shaft = uniform.gearbox.shafts[0]
+    inner = replace(uniform, gearbox=replace(uniform.gearbox, shafts=(replace(shaft, extra_stations=(0.05, 0.2,
+                                                                                                       0.35)),)))
+    mat, L = shaft.material, shaft.length
+    f = _free(inner, 60)
+    axial = 1 / (2 * L) * math.sqrt(mat.youngs_modulus / mat.density)
+    assert 0.004 < f["axial_hz"][0] / axial - 1 < 0.01
+    torsion = 1 / (2 * L) * math.sqrt(mat.shear_modulus / mat.density)
+    assert f["torsion_hz"][0] == pytest.approx(torsion, rel=5e-4)
 
 
 def test_cb_frequencies_fall_toward_the_full_model_as_modes_grow(uniform):
