@@ -126,21 +126,7 @@ def _spectrogram_figures(case: Case, results: dict[str, Result], out: Path, fmax
 
 
 def _drivetrain_figure(case: Case, results: dict[str, Result], out: Path) -> list[Path]:
-    """Engine and clutch and vehicle channels, overlaid (cases with a clutch or a vehicle)."""
-    rows = [(ch, label, scale) for ch, label, scale in (
-        ("engine/speed", "engine [rpm]", RPM), ("clutch/torque", "clutch torque [N·m]", 1.0),
-        ("clutch/slip_speed", "clutch slip [rad/s]", 1.0), ("vehicle/speed", "vehicle [rad/s]", 1.0),
-        ("vehicle/driveshaft_torque", "drive shaft [N·m]", 1.0))
-        if any(ch in r.channels for r in results.values())]
-    if not rows:
-        return []
-    fig = Figure(figsize=(9, 1.9 * len(rows) + 0.6))
-    axes = fig.subplots(len(rows), 1, sharex=True, squeeze=False)[:, 0]
-    for ax, (ch, label, scale) in zip(axes, rows):
-        _overlay(ax, results, ch, scale)
-        ax.set_ylabel(label, fontsize=8)
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7)
-    axes[-1].set_xlabel("time [s]")
-    fig.suptitle(f"{case.name}: engine, clutch and vehicle")
-    return [_save(fig, out / "drivetrain.png")]
+    """Engine, clutch and vehicle channels overlaid (cases with a clutch or a vehicle)."""
+    from flexgear.results.plots import plot_drivetrain
+    fig = plot_drivetrain(results, title=f"{case.name}: engine, clutch and vehicle")
+    return [] if fig is None else [_save(fig, out / "drivetrain.png")]

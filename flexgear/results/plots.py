@@ -328,6 +328,41 @@ def _save_figure(fig: Figure, path: Path) -> Path:
     return path
 
 
+#: Drivetrain channels (engine, clutch, vehicle) drawn by :func:`plot_drivetrain`:
+#: (channel, axis label, factor from SI).
+DRIVETRAIN_ROWS = (
+    ("engine/speed", "engine [rpm]", 60.0 / (2.0 * math.pi)),
+    ("clutch/torque", "clutch torque [N·m]", 1.0),
+    ("clutch/slip_speed", "clutch slip [rad/s]", 1.0),
+    ("vehicle/speed", "vehicle [rad/s]", 1.0),
+    ("vehicle/driveshaft_torque", "drive shaft [N·m]", 1.0),
+)
+
+
+def plot_drivetrain(results: dict[str, Result], max_points: int | None = FILE_MAX_POINTS,
+                    title: str = "engine, clutch and vehicle") -> Figure | None:
+    """Engine speed, clutch torque and slip, vehicle speed and drive-shaft torque of
+    one or several results (overlaid, labelled by key); None when no result has any
+    of these channels (no clutch, no vehicle)."""
+    rows = [row for row in DRIVETRAIN_ROWS if any(row[0] in r.channels for r in results.values())]
+    if not rows:
+        return None
+    fig = _new_figure(9.0, 1.9 * len(rows) + 0.6)
+    axes = fig.subplots(len(rows), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (ch, label, scale) in zip(axes, rows):
+        for name, r in results.items():
+            if ch in r.channels:
+                t, y = envelope(r.time, scale * np.asarray(r.channels[ch], float), max_points)
+                ax.plot(t, y, lw=0.8, label=name)
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(True, alpha=0.3)
+        if len(results) > 1:
+            ax.legend(fontsize=7)
+    axes[-1].set_xlabel("time [s]")
+    fig.suptitle(title)
+    return fig
+
+
 def save_standard_plots(
     result: Result, directory: str | Path, max_points: int | None = FILE_MAX_POINTS
 ) -> list[Path]:
@@ -345,6 +380,9 @@ def save_standard_plots(
         own figure and its own force scale.
     ``bearing_forces.png``
         radial magnitude and axial force of every bearing
+    ``drivetrain.png``
+        engine speed, clutch torque and slip, vehicle speed, drive-shaft torque
+        (cases with a clutch or a vehicle)
 
     Parameters
     ----------
@@ -387,4 +425,9 @@ def save_standard_plots(
     if _bearings_with(result, "x", "y") or _bearings_with(result, "z"):
         fig = plot_bearing_forces(result, max_points=max_points)
         written.append(_save_figure(fig, directory / "bearing_forces.png"))
+
+    fig = plot_drivetrain({result.model: result}, max_points=max_points,
+                          title=_title(result, "engine, clutch and vehicle"))
+    if fig is not None:
+        written.append(_save_figure(fig, directory / "drivetrain.png"))
     return written

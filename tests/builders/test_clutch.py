@@ -112,3 +112,19 @@ def test_open_clutch_momentum_balance(clutched):
     impulse = np.trapezoid(w.channel("vehicle/road_load"), w.time)
     assert H[-1] - H[0] == pytest.approx(-impulse, rel=1e-2)
     assert abs(impulse) > 0.05 * abs(H[0])  # a measurable change
+
+
+def test_drivetrain_plot_draws_the_channels_in_engineering_units(clutched, tmp_path):
+    """The standard plots of a run with a clutch and a vehicle include drivetrain.png;
+    its engine row is the engine speed in rpm (envelope: extremes kept) and its
+    clutch-torque row the friction torque in N·m."""
+    from flexgear.results.plots import plot_drivetrain, save_standard_plots
+    _, _, r = clutched
+    assert (tmp_path / "drivetrain.png") in save_standard_plots(r, tmp_path)
+    fig = plot_drivetrain({"equivalent": r})
+    ax_engine, ax_clutch = fig.axes[0], fig.axes[1]
+    rpm = r.channel("engine/speed") * 30.0 / np.pi
+    y = ax_engine.lines[0].get_ydata()
+    assert y.max() == pytest.approx(rpm.max(), rel=1e-12) and y.min() == pytest.approx(rpm.min(), rel=1e-12)
+    assert ax_clutch.lines[0].get_ydata().max() == pytest.approx(r.channel("clutch/torque").max(), rel=1e-12)
+    assert "rpm" in ax_engine.get_ylabel() and "N·m" in ax_clutch.get_ylabel()
