@@ -29,15 +29,23 @@ def _free(case, n_modes, **kw):
     return shaft_modes(case, ModalBuilder(n_modes=n_modes, **kw))["shaft"]["free_free"]
 
 
+def _end_rings(case):
+    """The uniform shaft with its CB interface at the rims of the two end faces only
+    (0 is the engine end, a ring anyway; 400 mm added): a free-free mode has no
+    axial strain at a free end, so a rigid ring there costs nothing."""
+    shaft = case.gearbox.shafts[0]
+    return replace(case, gearbox=replace(case.gearbox, shafts=(replace(shaft, extra_stations=(shaft.end,)),)))
+
+
 def test_uniform_shaft_cb_frequencies(uniform):
-    """d 40 × L 400 mm steel, free-free, rings at the end-face rims (0, 400 mm), 40
+    """d 40 × L 400 mm steel, free-free, CB with rings at the end-face rims and 40
     modes: torsion and axial within 0.5 % of n/(2L)√(G/ρ) and n/(2L)√(E/ρ) (measured
-    +0.01 %, −0.05 %: the rod formula has no lateral inertia, Rayleigh–Love gives
+    +0.01 %, −0.04 %: the rod formula has no lateral inertia, Rayleigh–Love gives
     6461.66 Hz), bending 1–2 within 2 % of the Timoshenko frequency equation
     (fe/beam.py; docs/physics.md §10; measured +0.01 / +0.02 %)."""
     shaft = uniform.gearbox.shafts[0]
     mat, L, d = shaft.material, shaft.length, shaft.sections[0].outer_diameter
-    f = _free(uniform, 40)
+    f = _free(_end_rings(uniform), 40)
     torsion = 1 / (2 * L) * math.sqrt(mat.shear_modulus / mat.density)
     axial = 1 / (2 * L) * math.sqrt(mat.youngs_modulus / mat.density)
     bending = timoshenko_free_free_bending_frequencies(mat.youngs_modulus, mat.shear_modulus, mat.density, L, d,
@@ -48,16 +56,15 @@ def test_uniform_shaft_cb_frequencies(uniform):
 
 
 def test_interior_rings_stiffen_the_axial_mode(uniform):
-    """Rigid (RBE2) rings inside the span hold the outer circle against the Poisson
-    contraction of the axial wave: with rings at 50, 200, 350 mm the CB axial mode is
-    +0.6 % above the rod value even with 60 modes (the rings, not the truncation:
-    measured 6505.9 Hz), while torsion (the rim turns rigidly anyway) stays within
-    0.01 %."""
+    """Rigid (RBE2) rings inside the span — the case's rings at 50, 200, 350 mm, there
+    for the equivalent model's stations — hold the outer circle against the Poisson
+    contraction of the axial wave: the CB axial mode is +0.6 % above the rod value
+    even with 60 modes (the rings, not the truncation: measured 6505.9 Hz), while
+    torsion (the rim turns rigidly anyway) stays within 0.01 %."""
     shaft = uniform.gearbox.shafts[0]
-    inner = replace(uniform, gearbox=replace(uniform.gearbox, shafts=(replace(shaft, extra_stations=(0.05, 0.2,
-                                                                                                       0.35)),)))
+    np.testing.assert_allclose(shaft.extra_stations, (0.05, 0.2, 0.35), rtol=1e-12)
     mat, L = shaft.material, shaft.length
-    f = _free(inner, 60)
+    f = _free(uniform, 60)
     axial = 1 / (2 * L) * math.sqrt(mat.youngs_modulus / mat.density)
     assert 0.004 < f["axial_hz"][0] / axial - 1 < 0.01
     torsion = 1 / (2 * L) * math.sqrt(mat.shear_modulus / mat.density)
