@@ -81,8 +81,10 @@ def engine_angle(engine: EngineExcitation, t, lib=np):
 
 def engine_speed(engine: EngineExcitation, t, lib=np):
     """Engine speed ω_e(t) = Ω(t) − a/(nΩ(t)) cos(n θ_m(t)) [rad/s]: the derivative of
-    :func:`engine_angle` up to the term 2aΩ'/(n²Ω³) (< 0.01 rad/s for the shipped
-    profiles). The clutch is driven by this speed."""
+    :func:`engine_angle` without its term 2aΩ'/(n²Ω³) sin(nθ_m), which is zero at
+    constant speed and ≤ 0.09 rad/s at the shift drops of cases/six_speed_shifts.toml
+    (Ω' ≈ −530 rad/s²). With a clutch the engine is this speed source (its angle is
+    not used), so ω̇_e = a sin(nθ_m) + O(aΩ'/(nΩ²))."""
     n, a = engine.order, engine.acceleration_amplitude
     w = engine_mean_speed(engine, t, lib)
     if a == 0.0:
