@@ -81,12 +81,10 @@ def condense_rings(K: np.ndarray, M: np.ndarray, D: np.ndarray, boundary: np.nda
     def sym(A):
         A = T.T @ A @ T
         return 0.5 * (A + A.T)
-    kinds = np.zeros((n, 3))
-    for j in range(n):
-        kinds[j] = [1.0, 0.0, 0.0] if j % 6 in (0, 1, 3, 4) else ([0.0, 0.0, 1.0] if j % 6 == 2 else [0.0, 1.0, 0.0])
-    n_rings_dofs = n - (0 if shares is None else shares.shape[0])
-    if shares is not None:
-        kinds[n_rings_dofs:] = shares
+    n_modal = 0 if shares is None else shares.shape[0]
+    # (bending, torsion, axial) of a ring DOF [u_x, u_y, u_z, θ_x, θ_y, θ_z]; the old modal coordinates' shares
+    ring_kind = np.array([[1, 0, 0], [1, 0, 0], [0, 0, 1], [1, 0, 0], [1, 0, 0], [0, 1, 0]], float)
+    kinds = np.vstack([np.tile(ring_kind, ((n - n_modal) // 6, 1))] + ([shares] if n_modal else []))
     weight = phi ** 2 * np.diag(Mii)[:, None]
     new_shares = (weight.T @ kinds[i]) / np.maximum(weight.sum(axis=0), 1e-300)[:, None]
     return T, sym(K), sym(M), sym(D), hz, new_shares

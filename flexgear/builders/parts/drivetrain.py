@@ -142,9 +142,15 @@ def load_torque_at(torque: float, direction: float, ramp_time: float, t):
     return value * (np.minimum(t / ramp_time, 1.0) if ramp_time > 0 else np.ones_like(t))
 
 
+def tanh_drag(constant: float, smoothing_speed: float, viscous: float, omega, tanh=np.tanh):
+    """T0 tanh(ω/ω_s) + c_v ω [N·m], opposing ω (physics.md §7): the drag on gears and
+    the vehicle's road load."""
+    return constant * tanh(omega * (1.0 / smoothing_speed)) + viscous * omega
+
+
 def drag_law(drag: DragTorque, omega, tanh=np.tanh):
-    """Drag torque T0 tanh(ω/ω_s) + c_v ω [N·m], opposing ω (physics.md §7)."""
-    return drag.constant * tanh(omega * (1.0 / drag.smoothing_speed)) + drag.viscous * omega
+    """Drag torque on a gear (:func:`tanh_drag` with the case's [[drag]])."""
+    return tanh_drag(drag.constant, drag.smoothing_speed, drag.viscous, omega, tanh)
 
 
 def add_drag(mbs, reference_marker: int, gear_node: int, drag: DragTorque):
@@ -202,8 +208,6 @@ def clutch_friction_torque(clutch: Clutch, shifts, engine: EngineExcitation, t, 
 class ClutchParts:
     disc_node: int
     input_node: int
-    friction_item: int
-    damper_item: int
 
 
 def add_clutch(mbs, ground_marker: int, input_node: int, clutch: Clutch, shifts, engine: EngineExcitation,
@@ -213,20 +217,19 @@ def add_clutch(mbs, ground_marker: int, input_node: int, clutch: Clutch, shifts,
     (engine_speed); nothing else holds the input shaft. Returns (parts, [funcs])."""
     disc, disc_marker = add_rotor(mbs, clutch.disc_inertia, speed)
     # f = −(torque on the disc): the connector acts with −f on the disc (add_speed_law)
-    friction, func = add_speed_law(
+    _, func = add_speed_law(
         mbs, ground_marker, disc_marker,
         lambda t, v: -clutch_friction_torque(clutch, shifts, engine, t, v, lib=esym))
-    damper = mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
+    mbs.AddObject(ObjectConnectorCoordinateSpringDamper(
         markerNumbers=[spin_marker(mbs, input_node), disc_marker],
         stiffness=clutch.damper_stiffness, damping=clutch.damper_damping))
-    return ClutchParts(disc, input_node, int(friction), int(damper)), [func]
+    return ClutchParts(disc, input_node), [func]
 
 
 # ---------------------------------------------------------------------------- vehicle
 def road_load(vehicle: Vehicle, omega, tanh=np.tanh):
-    """Road load on the vehicle [N·m], opposing ω: T0 tanh(ω/ω_s) + c_v ω (drag law,
-    physics.md §7)."""
-    return vehicle.rolling_torque * tanh(omega * (1.0 / vehicle.smoothing_speed)) + vehicle.viscous * omega
+    """Road load on the vehicle [N·m] (:func:`tanh_drag` with its rolling torque)."""
+    return tanh_drag(vehicle.rolling_torque, vehicle.smoothing_speed, vehicle.viscous, omega, tanh)
 
 
 @dataclass
