@@ -54,6 +54,7 @@ import scipy.signal
 
 from flexgear.physics.mesh_law import mesh_frequency
 from flexgear.results.result import _readonly as readonly_view
+from flexgear.results.result import window_indices
 
 if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.axes import Axes
@@ -254,20 +255,24 @@ def window_samples(t, t0: float | None = None, t1: float | None = None) -> slice
     closer to a bound than 1e-6 of the median spacing counts as inside.
     """
     t = np.asarray(t, dtype=float)
-    lo = -math.inf if t0 is None else float(t0)
-    hi = math.inf if t1 is None else float(t1)
-    if math.isnan(lo) or math.isnan(hi):
-        raise ValueError("window bounds must not be NaN")
-    if lo > hi:
-        raise ValueError(f"window start t0 = {lo} s is after its end t1 = {hi} s")
-    tol = 1e-6 * float(np.median(np.diff(t))) if t.size > 1 else 0.0
-    i0 = int(np.searchsorted(t, lo - tol, side="left"))
-    i1 = int(np.searchsorted(t, hi + tol, side="right"))
+    i0, i1, lo, hi = window_indices(t, t0, t1)
     if i1 - i0 < 2:
         span = f"[{t[0]}, {t[-1]}] s" if t.size else "no samples"
         raise ValueError(f"window [{lo}, {hi}] s selects {max(0, i1 - i0)} sample(s), "
                          f"a spectrum needs at least 2; the signal spans {span}")
     return slice(i0, i1)
+
+
+def _windowed_signal(t, y, window: str, t0, t1) -> tuple[str, np.ndarray, np.ndarray, float]:
+    """(window name, t, y, Δt) of the finite, uniformly sampled samples in [t0, t1]."""
+    name = _window_name(window)
+    t, y = _as_signal(t, y)
+    sel = window_samples(t, t0, t1)
+    t, y = t[sel], y[sel]
+    dt = _spacing(t)
+    if not np.all(np.isfinite(y)):
+        raise ValueError("the signal contains non-finite samples in the window (a diverged run?)")
+    return name, t, y, dt
 
 
 def _detrended(y: np.ndarray, detrend: str | None, axis: int = -1) -> np.ndarray:
@@ -319,13 +324,7 @@ def amplitude_spectrum(t, y, window: str = "hann", t0: float | None = None,
         for unknown windows or detrend options, fewer than 2 samples in the window,
         non-uniform sampling or non-finite samples.
     """
-    name = _window_name(window)
-    t, y = _as_signal(t, y)
-    sel = window_samples(t, t0, t1)
-    t, y = t[sel], y[sel]
-    dt = _spacing(t)
-    if not np.all(np.isfinite(y)):
-        raise ValueError("the signal contains non-finite samples in the window (a diverged run?)")
+    name, t, y, dt = _windowed_signal(t, y, window, t0, t1)
     n = y.size
     amp = _amplitudes(_detrended(y, detrend), _window(name, n))
     return Spectrum(freq=np.fft.rfftfreq(n, dt), amplitude=amp, window=name,
@@ -490,13 +489,7 @@ def spectrogram(t, y, window: str = "hann", segment_s: float = 0.1, overlap: flo
         ``(times, freqs, amplitude)``: segment centres [s], frequencies [Hz] and
         amplitudes of shape (len(freqs), len(times)).
     """
-    name = _window_name(window)
-    t, y = _as_signal(t, y)
-    sel = window_samples(t, t0, t1)
-    t, y = t[sel], y[sel]
-    dt = _spacing(t)
-    if not np.all(np.isfinite(y)):
-        raise ValueError("the signal contains non-finite samples in the window (a diverged run?)")
+    name, t, y, dt = _windowed_signal(t, y, window, t0, t1)
     if not (0.0 <= overlap < 1.0):
         raise ValueError(f"overlap must be in [0, 1), got {overlap}")
     nseg = round(float(segment_s) / dt)

@@ -141,6 +141,22 @@ def _readonly(a: np.ndarray) -> np.ndarray:
 # --------------------------------------------------------------------------- #
 # Result
 # --------------------------------------------------------------------------- #
+
+def window_indices(t: np.ndarray, t0: float | None, t1: float | None) -> tuple[int, int, float, float]:
+    """(i0, i1, lo, hi): samples ``t[i0:i1]`` lie in [t0, t1] (inclusive; None is
+    open-ended; a sample closer to a bound than 1e-6 of the median spacing counts as
+    inside). Raises ValueError for NaN bounds or t0 > t1; the caller checks the count."""
+    t = np.asarray(t, dtype=float)
+    lo = -math.inf if t0 is None else float(t0)
+    hi = math.inf if t1 is None else float(t1)
+    if math.isnan(lo) or math.isnan(hi):
+        raise ValueError("window bounds must not be NaN")
+    if lo > hi:
+        raise ValueError(f"window start t0 = {lo} s is after its end t1 = {hi} s")
+    tol = 1e-6 * float(np.median(np.diff(t))) if t.size > 1 else 0.0
+    return (int(np.searchsorted(t, lo - tol, side="left")), int(np.searchsorted(t, hi + tol, side="right")),
+            lo, hi)
+
 @dataclass(frozen=True, eq=False)
 class Result:
     """Time histories of one simulation, with units and run information.
@@ -311,15 +327,7 @@ class Result:
             if ``t0 > t1`` or the window selects no sample.
         """
         t = self.time
-        lo = -math.inf if t0 is None else float(t0)
-        hi = math.inf if t1 is None else float(t1)
-        if math.isnan(lo) or math.isnan(hi):
-            raise ValueError("window bounds must not be NaN")
-        if lo > hi:
-            raise ValueError(f"window start t0 = {lo} s is after its end t1 = {hi} s")
-        tol = 1e-6 * float(np.median(np.diff(t))) if t.size > 1 else 0.0
-        i0 = int(np.searchsorted(t, lo - tol, side="left"))
-        i1 = int(np.searchsorted(t, hi + tol, side="right"))
+        i0, i1, lo, hi = window_indices(t, t0, t1)
         if i1 <= i0:
             span = f"[{t[0]}, {t[-1]}] s" if t.size else "no samples"
             raise ValueError(f"window [{lo}, {hi}] s selects no samples; the result spans {span}")
