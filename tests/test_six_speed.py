@@ -29,6 +29,8 @@ from flexgear.builders.registry import get_builder
 from flexgear.model.case import load_case
 from flexgear.simulation.runner import run
 
+from six_speed_layout import FINAL_DRIVE, OUTPUT_SHAFT, SPEED_PAIRS, tooth_ratio  # tests/six_speed_layout.py
+
 CASE_FILE = Path(__file__).resolve().parents[1] / "cases" / "six_speed_transaxle.toml"
 END_TIME = 0.1  # s
 STEADY = (0.06, 0.1)  # s: after the 20 ms load ramp and its transient
@@ -45,9 +47,6 @@ SEED = {
     "fd1": (3.325, 4.35, None, 21.0, 0.132, 1350.0, 0.1016),
     "fd2": (3.325, 3.58, None, 21.0, 0.137, 1661.0, 0.1010),
 }
-SPEED_PAIRS = ("first", "second", "third", "fourth", "fifth", "sixth")
-FINAL_DRIVE = {"first": "fd1", "second": "fd1", "third": "fd1", "fourth": "fd1", "fifth": "fd2", "sixth": "fd2"}
-OUTPUT_SHAFT = {"fd1": "output1", "fd2": "output2"}
 IDLE_PAIRS = ("first", "second", "fourth", "fifth", "sixth", "fd2")  # no torque in 3rd
 
 
@@ -56,13 +55,8 @@ def case():
     return load_case(CASE_FILE)
 
 
-def _ratio(case, mesh):
-    m = case.gearbox.mesh(mesh)
-    return case.gearbox.gear(m.wheel).teeth / case.gearbox.gear(m.pinion).teeth
-
-
 def _overall_third(case):
-    return _ratio(case, "third") * _ratio(case, "fd1")
+    return tooth_ratio(case, "third") * tooth_ratio(case, "fd1")
 
 
 def test_case_validates(capsys):
@@ -77,9 +71,9 @@ def test_tooth_counts_give_the_seed_ratios(case, mesh):
     speed gears the total ratio (individual x final drive) too; module, pressure angle,
     nominal backlash (Table 2) and mesh damping (Table 1) are the seed's."""
     module, ratio, total, alpha, backlash, damping, _ = SEED[mesh]
-    assert _ratio(case, mesh) == pytest.approx(ratio, rel=0.01)
+    assert tooth_ratio(case, mesh) == pytest.approx(ratio, rel=0.01)
     if total is not None:
-        assert _ratio(case, mesh) * _ratio(case, FINAL_DRIVE[mesh]) == pytest.approx(total, rel=0.01)
+        assert tooth_ratio(case, mesh) * tooth_ratio(case, FINAL_DRIVE[mesh]) == pytest.approx(total, rel=0.01)
     m = case.gearbox.mesh(mesh)
     for g in (case.gearbox.gear(m.pinion), case.gearbox.gear(m.wheel)):
         assert g.normal_module == pytest.approx(module * 1e-3, rel=1e-12)
@@ -137,8 +131,8 @@ def test_speed_ratio_is_third_times_final_drive(case, steady):
     # output 1 turns with 3rd gear, output 2 with the ring through GFD2 (both reversed)
     w_out1 = np.mean(steady.channel("shaft/output1/speed"))
     w_out2 = np.mean(steady.channel("shaft/output2/speed"))
-    assert w_out1 / w_in == pytest.approx(-1.0 / _ratio(case, "third"), rel=0.01)
-    assert w_out2 / w_diff == pytest.approx(-_ratio(case, "fd2"), rel=0.01)
+    assert w_out1 / w_in == pytest.approx(-1.0 / tooth_ratio(case, "third"), rel=0.01)
+    assert w_out2 / w_diff == pytest.approx(-tooth_ratio(case, "fd2"), rel=0.01)
 
 
 def test_engine_torque_times_ratio_is_the_load(case, steady):

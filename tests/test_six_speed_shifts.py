@@ -31,20 +31,15 @@ from flexgear.model.case import load_case
 from flexgear.model.manoeuvre import ShiftEvent
 from flexgear.simulation.runner import run
 
+from six_speed_layout import FINAL_DRIVE, SPEED_PAIRS, tooth_ratio  # tests/six_speed_layout.py
+
 CASE_FILE = Path(__file__).resolve().parents[1] / "cases" / "six_speed_shifts.toml"
-SPEED_PAIRS = ("first", "second", "third", "fourth", "fifth", "sixth")
-FINAL_DRIVE = {"first": "fd1", "second": "fd1", "third": "fd1", "fourth": "fd1", "fifth": "fd2", "sixth": "fd2"}
 GEAR_END, GEAR_WINDOW = 0.1, (0.06, 0.1)  # s: two periods of the 50 Hz excitation
 
 
 @pytest.fixture(scope="module")
 def case():
     return load_case(CASE_FILE)
-
-
-def _ratio(case, mesh):
-    m = case.gearbox.mesh(mesh)
-    return case.gearbox.gear(m.wheel).teeth / case.gearbox.gear(m.pinion).teeth
 
 
 def _working_radius(case, mesh):
@@ -96,12 +91,11 @@ def in_gear(request, case):
 def test_overall_ratio_in_each_gear(in_gear):
     pair, c, _, w = in_gear
     ratio = np.mean(w.channel("shaft/input/speed")) / np.mean(w.channel("shaft/diff/speed"))
-    assert ratio == pytest.approx(_ratio(c, pair) * _ratio(c, FINAL_DRIVE[pair]), rel=1e-2)
+    assert ratio == pytest.approx(tooth_ratio(c, pair) * tooth_ratio(c, FINAL_DRIVE[pair]), rel=1e-2)
 
 
 def test_input_torque_balance_and_engaged_pair_carries_it(in_gear):
     pair, c, built, w = in_gear
-    gb = c.gearbox
     sn = built.internals["shafts"]["input"]
     j_in = sum(sn.M[6 * i + 5, 6 * i + 5] for i in range(len(sn.nodes)))
     torques = {}
