@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 # replace the function afterwards.
 import flexgear.bench  # noqa: F401  (before the line below, see above)
 from flexgear.api import (BenchResult, Modes, bench, interference, layout_figure, load_case, load_result, modes,
-                          save_layout_figure, simulate)
+                          save_layout_figure, simulate, sweep)
 from flexgear.errors import CaseError, FlexgearError, OutputError, SimulationError, SimulationInterrupted
 
 __version__ = "0.1.0"
@@ -35,7 +35,7 @@ _LAZY = {
 }
 
 __all__ = ["__version__", "load_case", "load_result", "simulate", "modes", "bench", "interference", "layout_figure",
-           "save_layout_figure", "Modes", "BenchResult",
+           "save_layout_figure", "sweep", "Modes", "BenchResult",
            "CaseError", "FlexgearError", "OutputError", "SimulationError", "SimulationInterrupted", *_LAZY]
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and IDEs only

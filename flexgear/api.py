@@ -6,6 +6,7 @@
     res["mesh/third/normal"]; res.time; res.to_dataframe(); res.plot_speeds()
     modes = fg.modes(case)                                       # Modes: .system, .shafts
     cmp = fg.bench(case, models=["rigid", "equivalent"])         # BenchResult
+    table = fg.sweep("cases/six_speed_rattle_study.toml", workers=2)  # a pandas DataFrame
 
 The functions run the same pipeline as the command line
 (:mod:`flexgear.simulation.pipeline`, :mod:`flexgear.bench.compare`,
@@ -45,7 +46,7 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers only
     from flexgear.model.case import Case
     from flexgear.results.result import Result
 
-__all__ = ["load_case", "load_result", "simulate", "modes", "bench", "Modes", "BenchResult"]
+__all__ = ["load_case", "load_result", "simulate", "modes", "bench", "sweep", "Modes", "BenchResult"]
 
 #: Models from the most detailed to the cheapest: the default bench reference is
 #: the first of these that is benched.
@@ -566,3 +567,39 @@ def save_layout_figure(case: Case | str | os.PathLike, path: str | os.PathLike) 
     from flexgear.results.layout import save_layout_figure as save
     return save(_case(case), path)
 
+
+
+# --------------------------------------------------------------------------- #
+# parameter studies
+# --------------------------------------------------------------------------- #
+def sweep(study, out: str | os.PathLike | None = None, workers: int | None = None, scheduler: str | None = None,
+          resume: bool = False, keep_results: bool = False, progress: bool = False):
+    """Run a parameter study on dask.distributed (docs/study-format.md) and return
+    its table as a pandas DataFrame (one row per point × unloaded gear pair;
+    :mod:`flexgear.study.table`).
+
+    Parameters
+    ----------
+    study : the path of a study file, or a loaded :class:`~flexgear.study.spec.Study`
+    out : output folder (default: ``results/<study name>``): study.parquet, study.csv,
+        figures, report.md, points/<key>/summary.json
+    workers : local worker processes, one thread each (default: the usable cores)
+    scheduler : address of an existing Dask scheduler instead (``tcp://host:8786``)
+    resume : skip the points already done in ``out``
+    keep_results : keep each point's result.h5
+    progress : progress bar on stderr
+
+    Raises
+    ------
+    StudyError
+        (a :class:`~flexgear.errors.CaseError`) for a bad study file or point, before anything runs
+    flexgear.study.execute.SweepInterrupted
+        on Ctrl-C, with ``table`` of the points finished
+    """
+    from flexgear.study.spec import Study, load_study
+    from flexgear.study.execute import sweep as _sweep
+    if not isinstance(study, Study):
+        study = load_study(study)
+    folder = Path(out) if out is not None else Path("results") / study.name
+    return _sweep(study, folder, workers=workers, scheduler=scheduler, resume=resume,
+                  keep_results=keep_results, progress=progress)

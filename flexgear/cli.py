@@ -1,4 +1,4 @@
-"""Command line: ``flexgear run | validate | modes | interference | plot-layout | bench``.
+"""Command line: ``flexgear run | validate | modes | interference | plot-layout | bench | sweep``.
 
     flexgear --version
     flexgear [-v | -vv] COMMAND ...
@@ -9,6 +9,14 @@
     flexgear interference CASE [--model rigid|equivalent|modal|torsional] [--out FILE.png] [--json]
     flexgear plot-layout CASE [--out FILE.png]
     flexgear bench CASE [--models torsional,rigid,equivalent,modal] [--reference modal] [--out DIR] [--end-time T] [--jobs N]
+    flexgear sweep STUDY [--out DIR] [--workers N] [--scheduler ADDRESS] [--resume] [--keep-results] [--quiet]
+
+``sweep`` runs a parameter study (docs/study-format.md) on dask.distributed: every
+point is resolved and validated first (exit 2 naming axis, value and field), then
+run on a LocalCluster of N single-threaded worker processes or on the cluster at
+ADDRESS; each finished point is kept, a failed point is recorded (exit 3 at the
+end), Ctrl-C keeps what finished (exit 130) and ``--resume`` runs only what is
+missing.
 
 ``-v`` / ``--verbose`` (before or after the command; twice for DEBUG) sets the
 ``flexgear`` logger to INFO: diagnostics that are not results (what is being
@@ -424,6 +432,32 @@ def cmd_bench(args) -> int:
     return 0 if all(s == "completed" for s in statuses) else EXIT_FAILED
 
 
+def cmd_sweep(args) -> int:
+    from flexgear.study.spec import load_study
+    from flexgear.study.execute import SweepInterrupted, sweep
+    study = load_study(args.study)
+    out = Path(args.out) if args.out else Path("results") / study.name
+    points = study.points()  # every point validated before anything starts
+    from flexgear.simulation.pipeline import prepare_output
+    prepare_output(out)
+    print(f"study {study.name}: {_plural(len(points), 'point')} ({' x '.join(str(len(a)) for a in study.axes)}"
+          f"{' zipped' if study.zip_groups else ''}, {', '.join(study.models)}) -> {out.resolve()}")
+    try:
+        table = sweep(study, out, workers=args.workers, scheduler=args.scheduler, resume=args.resume,
+                      keep_results=args.keep_results, progress=not args.quiet, points=points)
+    except SweepInterrupted as err:
+        print(f"interrupted: {err}", file=sys.stderr)
+        return 128 + err.signum
+    failed = sorted(set(table.loc[table["status"] != "completed", "point"]))
+    print(f"table: {(out / 'study.parquet').resolve()} ({len(table)} rows), study.csv beside it")
+    print(f"report: {(out / 'report.md').resolve()}")
+    if failed:
+        print(f"{_plural(len(failed), 'point')} failed: {', '.join(map(str, failed))} (status in the table)",
+              file=sys.stderr)
+        return EXIT_FAILED
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``flexgear`` argument parser: ``--version``, ``-v`` and the commands,
     each option's default shown in ``--help``."""
@@ -503,6 +537,18 @@ def build_parser() -> argparse.ArgumentParser:
                    help="simulated time [s], finite and > 0 (default: the case's solver.end_time_s)")
     p.add_argument("--jobs", type=_positive_int, help="parallel processes (default: the core count)")
     p.set_defaults(func=cmd_bench)
+    p = add("sweep", help="run a parameter study (docs/study-format.md) on dask.distributed: table "
+                          "(study.parquet, study.csv), figures and report.md")
+    p.add_argument("study", help="the TOML study file")
+    p.add_argument("--out", help="output folder (default: results/<study name>)")
+    p.add_argument("--workers", type=_positive_int,
+                   help="worker processes of the local cluster, one thread each (default: the usable cores)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on an existing Dask cluster, e.g. tcp://host:8786 (default: a local cluster)")
+    p.add_argument("--resume", action="store_true", help="skip the points already done in the output folder")
+    p.add_argument("--keep-results", action="store_true", help="keep each point's result.h5 (default: summaries only)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_sweep)
     return parser
 
 

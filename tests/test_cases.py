@@ -24,7 +24,7 @@ from flexgear.model.case import load_case
 from flexgear.results.result import load_result
 
 CASES_DIR = Path(__file__).resolve().parents[1] / "cases"
-CASE_FILES = sorted(CASES_DIR.glob("*.toml"))
+CASE_FILES = sorted(p for p in CASES_DIR.glob("*.toml") if not p.name.endswith("_study.toml"))  # studies: tests/study
 MODELS = sorted(BUILDERS)
 BOX = CASES_DIR / "three_speed_gearbox.toml"
 PAIR = CASES_DIR / "single_pair_rattle.toml"

@@ -18,7 +18,7 @@ from flexgear.model.case_fields import NESTED, UNDOCUMENTED, regenerate, render,
 
 ROOT = Path(__file__).resolve().parents[1]
 DOC = ROOT / "docs" / "case-format.md"
-CASES = sorted((ROOT / "cases").glob("*.toml"))
+CASES = sorted(p for p in (ROOT / "cases").glob("*.toml") if not p.name.endswith("_study.toml"))  # studies: tests/study
 SUBTABLE_LINES = {"`[gear.bushing]`": "bushing", "`[mesh.impact]`": "impact"}
 
 

@@ -18,7 +18,10 @@ class RattleStats:
     kg·m²·rad/s per s, the angular impulse of the impacts per second],
     mean_impulse [N·s] (normal-force impulse per impact),
     contact_fraction [-], back_flank_fraction [-] (share of contact time on the
-    back flank), rms_acceleration [rad/s²] of the rattling gear."""
+    back flank), rms_acceleration [rad/s²] of the rattling gear, max_impulse [N·s]
+    (the largest impulse of one impact), peak_force [N] (the largest |normal force|
+    in the samples) and rms_force [N] (r.m.s. of the normal force over the samples,
+    contact or not)."""
 
     impacts_per_s: float
     rattle_index: float
@@ -26,6 +29,9 @@ class RattleStats:
     contact_fraction: float
     back_flank_fraction: float
     rms_acceleration: float
+    max_impulse: float = 0.0
+    peak_force: float = 0.0
+    rms_force: float = 0.0
 
     def as_dict(self) -> dict:
         return {k: float(v) for k, v in self.__dict__.items()}
@@ -73,4 +79,7 @@ def rattle_stats(time: np.ndarray, normal_force: np.ndarray, gear_speed: np.ndar
         contact_fraction=in_contact,
         back_flank_fraction=back,
         rms_acceleration=float(np.sqrt(np.mean(acc ** 2))),
+        max_impulse=float(np.max(impulses)) if impulses else 0.0,
+        peak_force=float(np.max(np.abs(f))),
+        rms_force=float(np.sqrt(np.mean(f ** 2))),
     )

@@ -57,7 +57,7 @@ from flexgear.model.manoeuvre import (
 )
 from flexgear.physics.gear_geometry import GearGeometry, working_centre_distance
 
-__all__ = ["Case", "load_case", "loads_case", "schema", "CENTRE_DISTANCE_TOLERANCE"]
+__all__ = ["Case", "load_case", "loads_case", "case_from_data", "schema", "CENTRE_DISTANCE_TOLERANCE"]
 
 
 @dataclass(frozen=True)
@@ -323,6 +323,18 @@ def loads_case(text: str, source: str = "<string>") -> Case:
         raise CaseError(source, "<toml>", f"not valid TOML: {exc}") from None
     except RecursionError:
         raise CaseError(source, "<toml>", "not a case file: arrays or tables nested too deeply") from None
+    return _Loader(source).load(data)
+
+
+def case_from_data(data: dict, source: str = "<data>") -> Case:
+    """Validate case data that are already parsed (a dict as :mod:`tomllib` returns
+    it), e.g. a case changed field by field by a parameter study.
+
+    Raises
+    ------
+    CaseError
+        naming ``source`` and the field
+    """
     return _Loader(source).load(data)
 
 

@@ -19,7 +19,8 @@ from flexgear.physics.gear_geometry import (GearGeometry, base_tangent_point, li
                                             working_centre_distance)
 
 __all__ = ["MeshKinematics", "engaged_at_start", "engine_initial_speed", "gear_geometry", "initial_speeds",
-           "loaded_meshes", "mesh_kinematics", "nominal_gear_speed", "rattling_pairs"]
+           "loaded_meshes", "mesh_kinematics", "nominal_gear_speed", "rattling_pairs",
+           "unloaded_pairs"]
 
 
 def gear_geometry(gear: Gear) -> GearGeometry:
@@ -48,6 +49,61 @@ def rattling_pairs(case) -> dict[str, str]:
         for g in (gb.gear(m.pinion), gb.gear(m.wheel)):
             if not turns_with_shaft(case, g):
                 out[m.name] = g.name
+    return out
+
+
+def _shaft_graph(case) -> dict[str, list[tuple[str, str]]]:
+    """shaft -> [(neighbour shaft, mesh name)] through meshes whose two gears turn
+    with their shafts at t = 0."""
+    gb = case.gearbox
+    graph: dict[str, list[tuple[str, str]]] = {s.name: [] for s in gb.shafts}
+    for m in gb.meshes:
+        p, w = gb.gear(m.pinion), gb.gear(m.wheel)
+        if turns_with_shaft(case, p) and turns_with_shaft(case, w) and p.shaft != w.shaft:
+            graph[p.shaft].append((w.shaft, m.name))
+            graph[w.shaft].append((p.shaft, m.name))
+    return graph
+
+
+def unloaded_pairs(case) -> dict[str, str]:
+    """mesh name -> the gear that rattles, for every mesh that carries no load at
+    t = 0: the pairs of :func:`rattling_pairs` (a loose gear not engaged), and the
+    meshes of gears that turn with their shafts but lie off the power path from
+    the engine's shaft to the load's (or vehicle's) shaft — with neither a load nor
+    a vehicle, every mesh. Of such a pair the gear farther from the engine (in
+    meshes, through gears that turn with their shafts) rattles: the driven gear of
+    an idling pair (e.g. a free output shaft against its drag, or the final-drive
+    pinion of an output shaft that no engaged gear drives)."""
+    gb, man = case.gearbox, case.manoeuvre
+    out = dict(rattling_pairs(case))
+    if man.engine is None:
+        return out
+    graph = _shaft_graph(case)
+    dist = {man.engine.shaft: 0}
+    parent: dict[str, tuple[str, str]] = {}
+    queue = deque([man.engine.shaft])
+    while queue:
+        s = queue.popleft()
+        for other, mesh in graph[s]:
+            if other not in dist:
+                dist[other] = dist[s] + 1
+                parent[other] = (s, mesh)
+                queue.append(other)
+    sinks = [x.shaft for x in (getattr(man, "load", None), getattr(man, "vehicle", None)) if x is not None]
+    on_path = set()
+    for sink in sinks:
+        s = sink
+        while s in parent:
+            s, mesh = parent[s]
+            on_path.add(mesh)
+    for m in gb.meshes:
+        if m.name in out or m.name in on_path:
+            continue
+        p, w = gb.gear(m.pinion), gb.gear(m.wheel)
+        if not (turns_with_shaft(case, p) and turns_with_shaft(case, w)):
+            continue
+        dp, dw = dist.get(p.shaft, 10 ** 6), dist.get(w.shaft, 10 ** 6)
+        out[m.name] = w.name if dw >= dp else p.name
     return out
 
 

@@ -137,7 +137,7 @@ def test_shipped_cases_pass_with_margin(no_gmsh):
     six-speed input shaft; its real mesh has 39.4k): 7.8× below the default limit."""
     worst = 0.0
     rings = ModalShafts(cache_dir=None)
-    for path in sorted(CASES.glob("*.toml")):
+    for path in sorted(p for p in CASES.glob("*.toml") if not p.name.endswith("_study.toml")):
         case = load_case(path)
         ModalBuilder().check(case)
         FfrfBuilder().check(case)

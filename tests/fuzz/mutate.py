@@ -22,7 +22,7 @@ import tomli_w
 from flexgear.model.case import PLAUSIBLE
 
 CASES_DIR = Path(__file__).resolve().parents[2] / "cases"
-SHIPPED = tuple(sorted(CASES_DIR.glob("*.toml")))
+SHIPPED = tuple(sorted(p for p in CASES_DIR.glob("*.toml") if not p.name.endswith("_study.toml")))
 
 
 class Chooser(Protocol):

@@ -57,5 +57,5 @@ def test_edges_are_accepted_and_beyond_refused(kind, key):
 
 
 def test_shipped_cases_load():
-    for path in sorted((ROOT / "cases").glob("*.toml")):
+    for path in sorted(p for p in (ROOT / "cases").glob("*.toml") if not p.name.endswith("_study.toml")):
         loads_case(path.read_text(encoding="utf-8"), str(path))

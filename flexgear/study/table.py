@@ -1,0 +1,65 @@
+"""The study table: one row per point × rattling gear pair.
+
+Columns, in order: ``point``, ``key``, ``model``, one column per axis (its label:
+the value, or the variant's name), ``mesh``, ``gear`` (the loose gear that rattles),
+the rattle metrics of :data:`flexgear.study.point.METRICS` (SI units, in the
+column names), then ``status``, ``wall_s`` (build + solve + metrics on the worker,
+s), ``solve_s``. A point that failed before it computed anything has NaN metrics.
+``study.parquet`` and ``study.csv`` hold the same table (written atomically):
+
+    import pandas as pd; df = pd.read_parquet("results/six_speed_rattle_study/study.parquet")
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from flexgear.atomic import staged
+from flexgear.study.point import METRICS
+
+__all__ = ["study_table", "write_table", "COLUMNS_AFTER_AXES"]
+
+COLUMNS_AFTER_AXES = ("mesh", "gear", *METRICS, "status", "wall_s", "solve_s")
+
+
+def study_table(study, points, summaries: dict):
+    """The table of every point in ``summaries`` (point index -> summary dict of
+    :func:`flexgear.study.execute.sweep`), in point order."""
+    import pandas as pd
+    from flexgear.model.train import unloaded_pairs
+    axes = study.axis_names()
+    rows = []
+    for p in points:
+        s = summaries.get(p.index)
+        if s is None:
+            continue
+        pairs = s.get("rows") or [{"mesh": m, "gear": g, **dict.fromkeys(METRICS, math.nan)}
+                                  for m, g in unloaded_pairs(p.case).items()]
+        for pair in pairs:
+            row = {"point": p.index, "key": p.key, "model": p.model}
+            row.update({a: _scalar(p.labels[a]) for a in axes})
+            row.update({k: pair.get(k, math.nan) for k in ("mesh", "gear", *METRICS)})
+            row.update({"status": s.get("status"), "wall_s": s.get("wall_s"), "solve_s": s.get("solve_s")})
+            rows.append(row)
+    columns = ["point", "key", "model", *axes, *COLUMNS_AFTER_AXES]
+    df = pd.DataFrame(rows, columns=columns)
+    for col in (*METRICS, "wall_s", "solve_s"):
+        df[col] = pd.to_numeric(df[col], errors="coerce")
+    return df
+
+
+def _scalar(label):
+    """A table cell for an axis label: lists and tables (e.g. a ``sections`` value)
+    as their JSON text."""
+    import json
+    return json.dumps(label) if isinstance(label, (list, dict)) else label
+
+
+def write_table(df, out: str | Path) -> tuple[Path, Path]:
+    """``out/study.parquet`` and ``out/study.csv``, atomically."""
+    out = Path(out)
+    parquet, csv = out / "study.parquet", out / "study.csv"
+    with staged(parquet, csv) as (tp, tc):
+        df.to_parquet(tp, index=False)
+        df.to_csv(tc, index=False)
+    return parquet, csv
