@@ -151,8 +151,9 @@ class Study:
             try:
                 case = case_from_data(data, source=f"{self.source} [point {where}]")
             except CaseError as err:
-                raise StudyError(self.source, f"point {where}",
-                                 f"{err.field}: {err.reason} (case {self.base_case})") from None
+                culprit = _culprit(err.field, seen)
+                head = f"{culprit}, at the point {where}" if culprit else f"point {where}"
+                raise StudyError(self.source, head, f"{err.field}: {err.reason} (case {self.base_case})") from None
             self._check_times(case, where)
             for model in self.models:
                 self._check_model(case, model, where)
@@ -410,7 +411,7 @@ def _report(source, raw, axes) -> dict:
     names = [a.name for a in axes]
     numeric = [a.name for a in axes if all(isinstance(v, numbers.Real) and not isinstance(v, bool)
                                            for v in a.labels)]
-    x = raw.get("x", numeric[0] if numeric else (names[0] if names else None))
+    x = raw.get("x", numeric[0] if numeric else None)
     rest = [n for n in names if n != x]
     lines = raw.get("lines", rest[0] if rest else None)
     panels = raw.get("panels", [n for n in rest if n != lines])
@@ -421,6 +422,18 @@ def _report(source, raw, axes) -> dict:
         raise StudyError(source, "report.x", f"axis {x!r} has values that are not numbers")
     metric = raw.get("metric", DEFAULT_METRIC)
     return {"x": x, "lines": lines, "panels": list(panels), "metric": metric}
+
+
+def _culprit(case_field: str, seen) -> str | None:
+    """The axis (``axis[name] = value``) or ``set`` whose field the case loader
+    refused (its field ``mesh[0] (pair).backlash_mm`` read as ``mesh[0].backlash_mm``)."""
+    import re
+    plain = re.sub(r" \([^)]*\)", "", case_field)
+    for target, owner in reversed(seen):
+        t = str(target)
+        if plain == t or plain.startswith(t + ".") or plain.startswith(t + "["):
+            return owner
+    return None
 
 
 def _show(value) -> str:
