@@ -33,15 +33,16 @@ METRICS = {
 def metrics_rows(case, result, settle_time: float) -> list[dict]:
     """One dict per rattling pair: ``mesh``, ``gear`` and the :data:`METRICS`
     columns over the samples of ``result`` at t ≥ ``settle_time`` [s] (NaN when
-    fewer than two samples are left)."""
+    fewer than two samples are left, e.g. a run that diverged before it)."""
     from flexgear.analysis.rattle_metrics import rattle_stats
     from flexgear.model.train import unloaded_pairs
     rows = []
-    window = result.window(settle_time, None) if result.samples else result
+    after = result.samples >= 2 and float(result.time[-1]) > settle_time
+    window = result.window(settle_time, None) if after else None
     for mesh, gear in unloaded_pairs(case).items():
         row = {"mesh": mesh, "gear": gear}
         force, speed = f"mesh/{mesh}/normal", f"gear/{gear}/speed"
-        if window.samples >= 2 and force in window.channels and speed in window.channels:
+        if window is not None and window.samples >= 2 and force in window.channels and speed in window.channels:
             st = rattle_stats(window.time, window.channel(force), window.channel(speed),
                               case.gearbox.gear(gear).polar_inertia)
             row.update({col: getattr(st, name) for col, (name, _) in METRICS.items()})
