@@ -137,3 +137,14 @@ def test_the_shipped_study_has_the_papers_108_points():
     assert {p.labels["speed_rpm"] for p in pts} == {1500.0, 2000.0, 2500.0, 3000.0, 3500.0, 4000.0}
     assert {p.labels["excitation_rad_s2"] for p in pts} == {400.0, 1000.0, 1400.0}
     assert all(p.case.manoeuvre.load.torque == 150.0 for p in pts)
+
+
+def test_the_command_line_refuses_a_bad_study_with_exit_2(tmp_path, capsys):
+    from flexgear.cli import main
+    bad = tmp_path / "bad_study.toml"
+    bad.write_text(f'[study]\ncase = "{PAIR}"\n[[axis]]\nname = "speed_rpm"\nfield = "engine.mean_speed_rpm"\n'
+                   'values = [1500.0, -5.0]\n')
+    assert main(["sweep", str(bad), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: {bad}: axis[speed_rpm] = -5.0") and "engine.mean_speed_rpm" in err
+    assert not (tmp_path / "out").exists()  # nothing ran, nothing was written

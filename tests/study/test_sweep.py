@@ -176,3 +176,17 @@ def test_a_diverging_point_is_recorded_and_the_others_complete(tmp_path):
     # resume does not run a diverged point again (it would diverge again)
     sweep(study, tmp_path, workers=2, resume=True, progress=False, report=False)
     assert json.loads((tmp_path / "study.json").read_text())["ran"] == 0
+
+
+def test_an_existing_cluster_by_its_address_gives_the_same_rows(swept, tmp_path):
+    """--scheduler: the points of a running cluster (here a LocalCluster started apart)
+    are the same numbers as the study's own local cluster gave."""
+    from distributed import LocalCluster
+    study, _, table = swept
+    points = study.points()[4:6]
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        rows = sweep(study, tmp_path, scheduler=cluster.scheduler_address, progress=False, report=False,
+                     points=points)
+    cols = ["point", "key", *METRICS]
+    pd.testing.assert_frame_equal(rows[cols].reset_index(drop=True),
+                                  table[table["point"].isin([4, 5])][cols].reset_index(drop=True))
