@@ -165,9 +165,8 @@ def _run(study, out, todo, summaries, workers, scheduler, keep_results, progress
     """Submit ``todo``; store each point as it completes. Returns the
     KeyboardInterrupt if one stopped it, else None."""
     from distributed import as_completed
-    from tqdm import tqdm
     client, cluster = _cluster(workers, scheduler)
-    bar = tqdm(total=len(todo), desc=f"study {study.name}", unit="point", disable=not progress, dynamic_ncols=True)
+    bar = _PointProgress(len(todo), f"study {study.name}", progress)
     failed = 0
     try:
         futures = {}
@@ -187,8 +186,7 @@ def _run(study, out, todo, summaries, workers, scheduler, keep_results, progress
                 if summaries[p.index]["status"] != "completed":
                     failed += 1
                     log.warning("point %d (%s): %s", p.index, p.labels, summaries[p.index]["status"])
-                bar.set_postfix(failed=failed)
-                bar.update(1)
+                bar.update(failed)
         except BaseException as exc:  # Ctrl-C, or SIGTERM as the command line raises it (it has .signum)
             if not (isinstance(exc, KeyboardInterrupt) or hasattr(exc, "signum")):
                 raise
@@ -201,6 +199,56 @@ def _run(study, out, todo, summaries, workers, scheduler, keep_results, progress
         if cluster is not None:
             cluster.close()
     return None
+
+
+class _PointProgress:
+    """Points done, ETA and failures: a tqdm bar on a terminal; elsewhere (a log, CI)
+    at most four lines, at 25, 50, 75 and 100 % of the points, to the ``flexgear``
+    logger at INFO, or to stderr when logging is not configured (as
+    :class:`flexgear.simulation.progress.Progress` does for one run)."""
+
+    def __init__(self, total: int, label: str, enabled: bool):
+        import sys
+        from flexgear.simulation.progress import LOG_FRACTIONS
+        self.total, self.label, self.enabled = total, label, enabled
+        self.fractions = list(LOG_FRACTIONS)
+        self.done = 0
+        self.start = time.perf_counter()
+        self.bar = None
+        try:
+            tty = bool(sys.stderr.isatty())
+        except (AttributeError, OSError, ValueError):
+            tty = False
+        if enabled and tty:
+            from tqdm import tqdm
+            self.bar = tqdm(total=total, desc=label, unit="point", dynamic_ncols=True)
+
+    def update(self, failed: int) -> None:
+        self.done += 1
+        if not self.enabled:
+            return
+        if self.bar is not None:
+            self.bar.set_postfix(failed=failed, refresh=False)
+            self.bar.update(1)
+            return
+        frac = self.done / self.total
+        if not self.fractions or frac + 1e-9 < self.fractions[0]:
+            return
+        while self.fractions and frac + 1e-9 >= self.fractions[0]:
+            self.fractions.pop(0)
+        import sys
+        wall = time.perf_counter() - self.start
+        eta = wall / self.done * (self.total - self.done)
+        line = (f"{self.label}: {self.done}/{self.total} points ({100 * frac:.0f} %), {failed} failed, "
+                f"wall {wall:.1f} s, eta {eta:.1f} s")
+        log.info("%s", line)
+        if not log.hasHandlers():
+            sys.stderr.write(line + "\n")
+            sys.stderr.flush()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def _meta(study: Study, points, summaries, wall: float, ran: int) -> dict:
