@@ -545,9 +545,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="worker processes of the local cluster, one thread each (default: the usable cores)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on an existing Dask cluster, e.g. tcp://host:8786 (default: a local cluster)")
-    p.add_argument("--resume", action="store_true", help="skip the points already done in the output folder")
+    p.add_argument("--resume", action="store_true", help="skip the points already done in the output folder (default: run every point)")
     p.add_argument("--keep-results", action="store_true", help="keep each point's result.h5 (default: summaries only)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--quiet", action="store_true", help="no progress (default: a bar on a terminal, log lines with -v elsewhere)")
     p.set_defaults(func=cmd_sweep)
     return parser
 
