@@ -37,7 +37,7 @@ def main(argv=None) -> int:
     J = case.gearbox.gear("wheel").polar_inertia
     defaults = dict(runner.EXPLICIT_DEFAULTS)
 
-    def go(label, integrator, h=None, tol=None, max_step=None):
+    def go(label, integrator, h=None, tol=None, max_step=None, rigid_above_hz=None):
         solver = case.solver if h is None else replace(case.solver, step_size=h)
         runner.EXPLICIT_DEFAULTS.clear()
         runner.EXPLICIT_DEFAULTS.update(defaults)
@@ -45,7 +45,7 @@ def main(argv=None) -> int:
             runner.EXPLICIT_DEFAULTS.update({"timeIntegration.relativeTolerance": tol[0],
                                              "timeIntegration.absoluteTolerance": tol[1]})
         runner.EXPLICIT_MAX_STEP = max_step or 1e-4
-        built = TorsionalBuilder(integrator=integrator).build(case)
+        built = TorsionalBuilder(integrator=integrator, rigid_above_hz=rigid_above_hz).build(case)
         t0 = time.perf_counter()
         r = runner.run(built, solver, end_time=args.end_time, progress=False)
         wall = time.perf_counter() - t0
@@ -58,8 +58,17 @@ def main(argv=None) -> int:
              go("DOPRI5 rtol 0, atol 1e-9", "dopri5", tol=(0.0, 1e-9)),
              go("DOPRI5 rtol 0, atol 1e-8", "dopri5", tol=(0.0, 1e-8)),
              go("DOPRI5 rtol 0, atol 1e-7", "dopri5", tol=(0.0, 1e-7)),
-             go("DOPRI5 rtol 1e-5, atol 1e-7 (the explicit default)", "dopri5"),
-             go("ODE23 rtol 0, atol 1e-8", "ode23", tol=(0.0, 1e-8))]
+             go("DOPRI5 rtol 1e-5, atol 1e-7, max step 0.1 ms (the earlier explicit default)", "dopri5"),
+             go("ODE23 rtol 0, atol 1e-8", "ode23", tol=(0.0, 1e-8)),
+             # the input shaft's 9.4 kHz segment condensed to rigid (builders/shafts/torsional.py)
+             go("generalized-α h = 1e-5, segments > 5 kHz rigid", "implicit", rigid_above_hz=5000.0),
+             go("generalized-α h = 1e-6, segments > 5 kHz rigid", "implicit", h=1e-6, rigid_above_hz=5000.0),
+             go("DOPRI5 rtol 1e-5, atol 1e-7, max step 0.1 ms, segments > 5 kHz rigid", "dopri5",
+                rigid_above_hz=5000.0),
+             go("DOPRI5 rtol 1e-5, atol 1e-7, max step 1 ms, segments > 5 kHz rigid (the explicit default)",
+                "dopri5", max_step=1e-3, rigid_above_hz=5000.0),
+             go("DOPRI5 rtol 0, atol 1e-7, max step 1 ms, segments > 5 kHz rigid", "dopri5", tol=(0.0, 1e-7),
+                max_step=1e-3, rigid_above_hz=5000.0)]
     ref = rows[0][3]
     print("| variant | s wall / s simulated | × F | steps | impacts/s | mean impulse [N·s] | rattle index [N·m] |"
           " worst statistic vs reference |")

@@ -43,22 +43,30 @@ from flexgear.model.case import Case
 #: "dopri5", "ode23", "rk44": Exudyn's explicit solvers with automatic step size
 #: (the runner's info["integrator"]).
 DEFAULT_INTEGRATOR = "implicit"
+#: With an explicit integrator, segments whose two-inertia frequency is above this
+#: [Hz] are condensed to rigid (builders/shafts/torsional.py, ``rigid_above_hz``): they
+#: would bound the automatic step in free flight. The implicit default keeps them (None).
+EXPLICIT_RIGID_ABOVE_HZ = 5000.0
 
 
 class TorsionalBuilder(LumpedBuilder):
     """One spin per inertia (see module docstring). integrator: "implicit" (default:
     the case's generalized-α / trapezoidal, see :data:`DEFAULT_INTEGRATOR`) or
-    "dopri5", "ode23", "rk44" (explicit, automatic step size)."""
+    "dopri5", "ode23", "rk44" (explicit, automatic step size). rigid_above_hz [Hz]:
+    stiff shaft segments condensed to rigid (builders/shafts/torsional.py); "auto":
+    :data:`EXPLICIT_RIGID_ABOVE_HZ` for an explicit integrator, none for the implicit."""
 
     name = "torsional"
     contact_law = staticmethod(linear_law)
 
-    def __init__(self, integrator: str = DEFAULT_INTEGRATOR, supports=None):
+    def __init__(self, integrator: str = DEFAULT_INTEGRATOR, supports=None, rigid_above_hz="auto"):
         super().__init__(supports=supports)
         if integrator not in ("dopri5", "ode23", "rk44", "implicit"):
             raise ValueError(f"unknown integrator {integrator!r}; choose implicit, dopri5, ode23 or rk44")
         self.integrator = integrator
-        self.discretization = TorsionalShafts()
+        if rigid_above_hz == "auto":
+            rigid_above_hz = None if integrator == "implicit" else EXPLICIT_RIGID_ABOVE_HZ
+        self.discretization = TorsionalShafts(rigid_above_hz=rigid_above_hz)
 
     def build(self, case: Case) -> BuiltModel:
         self.check(case)

@@ -79,8 +79,11 @@ EXPLICIT_SOLVERS = {"dopri5": "DOPRI5", "ode23": "ODE23", "rk44": "RK44"}
 #: Their default settings (benchmarks/README.md, "Torsional model": the integrator study).
 EXPLICIT_DEFAULTS = {"timeIntegration.relativeTolerance": 1e-5, "timeIntegration.absoluteTolerance": 1e-7,
                      "timeIntegration.minimumStepSize": 1e-12}
-#: Longest explicit step [s] (the automatic step size control grows steps up to it).
-EXPLICIT_MAX_STEP = 1.0e-4
+#: Longest explicit step [s] (the automatic step size control grows steps up to it;
+#: the sensors still sample every output period). 1 ms: single_pair_rattle with its
+#: stiff segment condensed runs 2 622 steps per simulated second instead of 10 427 at
+#: 0.1 ms (benchmarks/README.md, "Torsional model").
+EXPLICIT_MAX_STEP = 1.0e-3
 
 
 def explicit_settings(ss, name: str, end: float) -> None:

@@ -94,13 +94,60 @@ def test_motor_shaft_pair_shaft_load_chain():
     assert got == pytest.approx(list(ref), rel=1e-6)
 
 
+def _chain_case():
+    """The motor – shaft – pair – shaft – load chain of the test above."""
+    case = pair_case(engine_mode="torque", load=0.0)
+    man = case.manoeuvre
+    return replace(case, gearbox=replace(case.gearbox, shafts=tuple(replace(s, material=LIGHT)
+                                                                      for s in case.gearbox.shafts)),
+                   manoeuvre=replace(man, engine=replace(man.engine, inertia=0.05),
+                                     load=replace(pair_case().manoeuvre.load, torque=0.0, inertia=0.2)),
+                   solver=replace(case.solver, max_segment_length=0.0))
+
+
+def test_stiff_segments_condense_to_rigid_stations():
+    """rigid_above_hz: each shaft segment of the chain (a light gear on 50 mm of 30 mm
+    shaft against the motor or the load: f = √(k (1/J_a + 1/J_b)) / 2π of several kHz)
+    becomes rigid below its frequency, and the system is then two inertias on the mesh
+    spring, ω² = k_t (r_p² / J_1 + r_w² / J_2) with J_1 = J_motor + J_pinion and
+    J_2 = J_wheel + J_load (within 1e-6). Above both frequencies nothing is merged."""
+    from flexgear.builders.torsional import TorsionalBuilder
+    case = _chain_case()
+    gb = case.gearbox
+    gp, gw = gb.gear("pinion"), gb.gear("wheel")
+    k_shaft = 210e9 / (2 * 1.3) * math.pi * 0.03 ** 4 / 32 / 0.05
+    f_seg = [math.sqrt(k_shaft * (1 / 0.05 + 1 / gp.polar_inertia)) / (2 * math.pi),
+             math.sqrt(k_shaft * (1 / 0.2 + 1 / gw.polar_inertia)) / (2 * math.pi)]
+    full = TorsionalBuilder(rigid_above_hz=1.01 * max(f_seg))
+    kept = full.build(case)
+    assert kept.info["dof"] == 4
+    assert [m.hz for m in system_modes(case, full, n=10)] == \
+        pytest.approx([m.hz for m in system_modes(case, get_builder("torsional"), n=10)], rel=1e-12)
+    rigid = TorsionalBuilder(rigid_above_hz=0.5 * min(f_seg))
+    built = rigid.build(case)
+    assert built.info["dof"] == 2
+    # each merged pair keeps the heavier station (both carry parts): the motor's and the load's ends
+    assert built.info["stations"] == {"input": [gb.shaft("input").start], "output": [gb.shaft("output").end]}
+    j1, j2 = 0.05 + gp.polar_inertia, 0.2 + gw.polar_inertia
+    k_t = built.handles.meshes[0].law.stiffness  # spur
+    rp, rw = gp.geometry.base_radius, gw.geometry.base_radius
+    hz = math.sqrt(k_t * (rp ** 2 / j1 + rw ** 2 / j2)) / (2 * math.pi)
+    (mode,) = [m.hz for m in system_modes(case, rigid, n=10)]
+    assert mode == pytest.approx(hz, rel=1e-6)
+    # between the two segment frequencies only the stiffer one is merged
+    between = TorsionalBuilder(rigid_above_hz=0.5 * (f_seg[0] + f_seg[1]))
+    assert between.build(case).info["dof"] == 3
+
+
 def test_loaded_pair_normal_force_and_its_torque_balance():
     """Helical pair (β = 20°), input speed held, 50 N·m on the output's end, DOPRI5:
     F_n = T / (r_b,w cos β_b) within 2e-5 over 90–100 ms. Measured 2.5e-6 (the
     start-up transient, a step load at t = 0, has rung down to an r.m.s. of 1e-3
     of F_n there; 6 % at 35–40 ms)."""
     case = pair_case(helix=math.radians(20.0), load=50.0, end_time=0.1)
-    built = get_builder("torsional", integrator="dopri5").build(case)
+    # every station kept (rigid_above_hz=None): the 2e-5 below is a steady-state balance, and
+    # the condensed model's start-up transient has not rung down that far by 90 ms (1.3e-4)
+    built = get_builder("torsional", integrator="dopri5", rigid_above_hz=None).build(case)
     assert built.info["integrator"] == "dopri5"
     r = run(built, case.solver, progress=False).window(0.09, 0.1)
     wheel = case.gearbox.gear("wheel").geometry
