@@ -190,3 +190,23 @@ def test_an_existing_cluster_by_its_address_gives_the_same_rows(swept, tmp_path)
     cols = ["point", "key", *METRICS]
     pd.testing.assert_frame_equal(rows[cols].reset_index(drop=True),
                                   table[table["point"].isin([4, 5])][cols].reset_index(drop=True))
+
+
+def test_a_row_equals_flexgear_run_of_the_same_point(swept, tmp_path):
+    """The point written out as a case file and run by `flexgear run` gives the row's
+    numbers (result.h5 read back; the same pipeline, another process layout)."""
+    import tomli_w
+
+    import flexgear as fg
+    from flexgear.cli import main
+    study, _, table = swept
+    p = study.points()[3]
+    case_file = tmp_path / "point.toml"
+    case_file.write_bytes(tomli_w.dumps(p.case_data).encode())
+    assert main(["run", str(case_file), "--model", "torsional", "--end-time", str(END), "--out",
+                 str(tmp_path / "run"), "--quiet"]) == 0
+    result = fg.load_result(tmp_path / "run" / "torsional")
+    (expected,) = metrics_rows(fg.load_case(case_file), result, SETTLE)
+    row = table.loc[table["point"] == p.index].iloc[0]
+    for col in METRICS:
+        assert row[col] == pytest.approx(expected[col], rel=1e-9, abs=1e-12), col
