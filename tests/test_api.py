@@ -139,12 +139,11 @@ def test_bad_model_case_and_formulation_are_case_errors(tmp_path, monkeypatch):
         fg.simulate(PAIR, model="modal", formulation="beam", out=out)
     with pytest.raises(CaseError, match="cannot read the case file"):
         fg.simulate(tmp_path / "missing.toml", out=out)
-    clearance = tmp_path / "clearance.toml"
-    clearance.write_text(PAIR.read_text().replace('name = "input_rear"\n',
-                                                  'name = "input_rear"\nradial_clearance_mm = 0.05\n', 1))
+    fine = tmp_path / "fine_mesh.toml"  # valid, but the modal model's mesh would not fit in memory
+    fine.write_text(PAIR.read_text().replace("[solver]\n", "[solver]\nmesh_size_mm = 0.05\n", 1))
     with pytest.raises(CaseError) as err:
-        fg.simulate(clearance, model="rigid", out=out)
-    assert err.value.field == "bearing[1] (input_rear).radial_clearance_mm"
+        fg.simulate(fine, model="modal", out=out)
+    assert err.value.field == "solver.mesh_size_mm"
     with pytest.raises(TypeError, match="Case or the path"):
         fg.simulate(42)
     assert not out.exists()

@@ -41,6 +41,17 @@ def _clearance_case(tmp_path: Path) -> Path:
     return path
 
 
+def _fine_mesh_case(tmp_path: Path) -> Path:
+    """single_pair_rattle with a 0.05 mm Tet10 element size: a valid case that the
+    modal model refuses (its mesh would not fit in memory), the others run."""
+    text = PAIR.read_text()
+    marker = "[solver]\n"
+    assert marker in text
+    path = tmp_path / "fine_mesh.toml"
+    path.write_text(text.replace(marker, marker + "mesh_size_mm = 0.05\n", 1))
+    return path
+
+
 class _FailingSolver(exudyn.MainSolverImplicitSecondOrder):
     """Exudyn's implicit solver whose every SolveSteps fails at once (Newton)."""
 
@@ -167,16 +178,22 @@ def test_prepare_output_creates_and_leaves_no_trace(tmp_path):
     assert out.is_dir() and list(out.iterdir()) == []
 
 
-def test_validate_model_names_the_clearance_field(tmp_path, capsys):
-    case = _clearance_case(tmp_path)
-    assert cli.main(["validate", str(case), "--model", "rigid"]) == 2
+def test_validate_model_names_the_field_a_model_cannot_run(tmp_path, capsys):
+    case = _fine_mesh_case(tmp_path)
+    assert cli.main(["validate", str(case), "--model", "modal"]) == 2
     err = capsys.readouterr().err
-    assert "bearing[1] (input_rear).radial_clearance_mm" in err and "rigid model" in err
+    assert "solver.mesh_size_mm" in err and "Tet10 mesh at element size 0.05 mm" in err
     assert cli.main(["validate", str(case)]) == 2  # default: every model must be able to run it
-    err = capsys.readouterr().err
-    for model in ("rigid", "equivalent", "modal"):
-        assert f"the {model} model has no bearing clearance" in err
-    assert "cannot run with rigid, equivalent, modal" in err
+    out, err = capsys.readouterr()
+    assert "cannot run with modal; ok for rigid, equivalent, torsional" in out + err
+    assert cli.main(["validate", str(case), "--model", "rigid"]) == 0
+
+
+def test_validate_and_run_accept_bearing_clearance(tmp_path, capsys):
+    """Every model runs a bearing clearance (builders/parts/bearing_clearance.py)."""
+    case = _clearance_case(tmp_path)
+    assert cli.main(["validate", str(case)]) == 0
+    assert "ok for rigid, equivalent, modal, torsional" in capsys.readouterr().out
 
 
 def test_validate_says_which_models_can_run_the_case(capsys):
@@ -189,10 +206,10 @@ def test_validate_says_which_models_can_run_the_case(capsys):
 
 def test_run_checks_the_model_before_building(tmp_path, capsys, monkeypatch):
     _no_build(monkeypatch)
-    case = _clearance_case(tmp_path)
+    case = _fine_mesh_case(tmp_path)
     assert cli.main(["run", str(case), "--model", "all", "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "bearing[1] (input_rear).radial_clearance_mm" in err
+    assert err.count("\n") == 1 and "solver.mesh_size_mm" in err
     assert not (tmp_path / "out").exists()  # the case is refused before the folder is made
 
 

@@ -76,6 +76,14 @@ def system_matrices(case: Case, built, loaded_meshes: dict[str, float]):
         dofs = np.concatenate([np.arange(index[n], index[n] + sizes[n]) for n in sn.all_nodes])
         M[np.ix_(dofs, dofs)] += sn.M
         K[np.ix_(dofs, dofs)] += sn.K
+    for conn in getattr(built.handles, "bearings", {}).values():
+        # a bearing whose spring is not in the shaft's matrices but which asks to count as
+        # its linear spring here (a clearance bearing: the journal on its race)
+        nodes, m, k = getattr(conn, "linearised", ()) or (None, None, None)
+        if nodes is None:
+            continue
+        dofs = np.concatenate([np.arange(index[n], index[n] + sizes[n]) for n in nodes])
+        K[np.ix_(dofs, dofs)] += m.T @ k @ m
     for h in built.handles.meshes:
         if h.name not in loaded_meshes:
             continue

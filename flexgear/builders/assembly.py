@@ -29,6 +29,7 @@ from flexgear.builders.shafts.interface import (Lump, ShaftDiscretization, Shaft
 from flexgear.builders.contact import choose_contact_law
 from flexgear.builders.parts import drivetrain
 from flexgear.builders.parts.nodes import RIGID_BODY, NodeKind
+from flexgear.builders.parts.bearing_clearance import CLEARANCE
 from flexgear.builders.parts.supports import GROUND, BearingConnection, Support
 from flexgear.builders.parts.gear_mesh import ContactLaw, add_gear_mesh, add_linear_twin
 from flexgear.builders.parts.structure import coupling_matrix, gyroscopic_matrix, rigid_body_mass_matrix
@@ -89,11 +90,22 @@ class ModelHandles:
 
 
 def check_supported(case: Case, model: str) -> None:
-    """Features of a valid case that the 3-D models do not simulate yet (CaseError)."""
+    """Features of a valid case that the 3-D models do not simulate yet (CaseError):
+    a bearing with radial clearance on a support other than ground."""
     for i, b in enumerate(case.gearbox.bearings):
-        if b.radial_clearance > 0.0:
+        if b.radial_clearance > 0.0 and b.support != "ground":
             raise CaseError(case.source or "<case>", f"bearing[{i}] ({b.name}).radial_clearance_mm",
-                            f"the {model} model has no bearing clearance yet; set it to 0")
+                            f"the {model} model has bearing clearance on ground only, not on support "
+                            f"{b.support!r}; set it to 0")
+
+
+def _bearing_support(b, supports: dict[str, Support], kind: NodeKind) -> Support:
+    """The support a bearing connects to: a clearance bearing on ground goes through
+    the radial dead zone (builders/parts/bearing_clearance.py), except in a model
+    without lateral motion (spin-only nodes), where the clearance has no effect."""
+    if b.radial_clearance > 0.0 and b.support == "ground" and kind.size > 1:
+        return CLEARANCE
+    return supports[b.support]
 
 
 def assemble(case: Case, model: str, discretization: ShaftDiscretization,
@@ -139,7 +151,7 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
     for shaft in gb.shafts:
         stations = discretization.stations(case, shaft)
         lumps = discretization.lumps(case, shaft, stations)
-        grounded = frozenset(b.name for b in gb.bearings_on(shaft.name) if supports[b.support].grounded)
+        grounded = frozenset(b.name for b in gb.bearings_on(shaft.name) if _bearing_support(b, supports, kind).grounded)
         stiff = discretization.stiffness(case, shaft, stations, grounded=grounded)
         x, y = shaft.position
         nodes = []
@@ -182,7 +194,7 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
         m = sn.bearing_maps[b.name]
         shaft_nodes = list(sn.nodes) + ([sn.modal_node] if m.shape[1] > kind.size * len(sn.nodes) else [])
         k, c = bearing_stiffness(b)
-        bearings[b.name] = supports[b.support].connect(mbs, b, k, c, shaft_nodes, m)
+        bearings[b.name] = _bearing_support(b, supports, kind).connect(mbs, b, k, c, shaft_nodes, m)
         keep.append(bearings[b.name])
 
     meshes = []

@@ -42,8 +42,11 @@ class SegmentedShafts:
     without subdivision as its rings (its modes carry the flexibility between them).
     """
 
-    def __init__(self, subdivide: bool = False):
+    def __init__(self, subdivide: bool = False, clearance_stations: bool = True):
         self.subdivide = subdivide
+        #: a bearing with radial clearance gets a station (its dead zone acts on one node;
+        #: builders/parts/bearing_clearance.py); False for spin-only models, where it has no effect
+        self.clearance_stations = clearance_stations
 
     def stations(self, case: Case, shaft: Shaft) -> list[float]:
         attached = self.attached_stations(case, shaft)
@@ -59,8 +62,10 @@ class SegmentedShafts:
         zs = [g.z_position for g in gb.gears_on(shaft.name)]
         zs += [d.z_position for d in gb.discs_on(shaft.name)]
         zs += list(shaft.extra_stations)
-        # a bearing on a support other than ground is a station: its coupling acts on a node
-        zs += [b.z_position for b in gb.bearings_on(shaft.name) if b.support != "ground"]
+        # a bearing on a support other than ground, or with clearance, is a station: its
+        # coupling acts on a node
+        zs += [b.z_position for b in gb.bearings_on(shaft.name)
+               if b.support != "ground" or (self.clearance_stations and b.radial_clearance > 0.0)]
         if man.engine is not None and man.engine.shaft == shaft.name:
             zs.append(shaft.start)
         if man.output_shaft == shaft.name:  # load or vehicle end

@@ -43,7 +43,7 @@ class TorsionalShafts:
     constraint_free = True
 
     def __init__(self, rigid_above_hz: float | None = None):
-        self._segmented = SegmentedShafts(subdivide=True)
+        self._segmented = SegmentedShafts(subdivide=True, clearance_stations=False)
         if rigid_above_hz is not None and not rigid_above_hz > 0:
             raise ValueError(f"rigid_above_hz must be > 0 Hz or None, got {rigid_above_hz!r}")
         self.rigid_above_hz = rigid_above_hz
