@@ -13,6 +13,8 @@ Files (:func:`save_comparison_figures`):
     under it), one legend above the axes, outside the data. The transmission-error
     figure is each mesh's ``mesh/<name>/deflection`` (load-flank penetration beyond
     half the backlash, along the tooth normal) in µm.
+``spectrum_bearing_<bearing>.png``
+    the radial force spectrum of each bearing with clearance (:func:`bearing_spectrum_figure`)
 ``spectrum_<mesh>.png``
     amplitude spectrum of each mesh's normal force over the steady window
     (Blackman-Harris), log amplitude, against frequency [Hz] or order of the input
@@ -342,6 +344,52 @@ def spectrum_figure(case: Case, results: dict[str, Result], mesh: str, window: t
     return fig
 
 
+def bearing_spectrum_figure(case: Case, results: dict[str, Result], bearing: str,
+                            window: tuple[float, float] | None = None, reference: str | None = None,
+                            markers=None) -> Figure:
+    """Amplitude spectrum of ``bearing``'s radial force |F_xy| (the force on the
+    housing, mean removed) over ``window``, every model, Blackman-Harris, log
+    amplitude [N], with the meshes' GMFs and the shafts' rotation frequencies marked:
+    the figure of the rigid-flex transmission study's clearance comparison (at zero
+    clearance the mesh frequency and its multiples; with clearance a continuous
+    low-frequency spectrum and sidebands)."""
+    from flexgear.analysis.spectrum import amplitude_spectrum
+    window = window or steady_window_of(results)
+    reference = reference or _reference(results, None)
+    markers = spectrum_markers(case, results, window, reference) if markers is None else markers
+    gmf = mesh_frequencies(markers)
+    fmax = (SPECTRUM_HARMONICS + 1) * max(gmf.values(), default=1000.0)
+    fig = _figure(11.0, 5.0)
+    ax = fig.subplots()
+    top, lows = 0.0, []
+    keys = (f"bearing/{bearing}/x", f"bearing/{bearing}/y")
+    for i, (name, r) in enumerate(results.items()):
+        part = _part(r, window) if all(k in r.channels for k in keys) else None
+        if part is None or part.samples < 64 or part.time[-1] - part.time[0] <= 0.0:
+            continue
+        radial = np.hypot(part.channel(keys[0]), part.channel(keys[1]))
+        sp = amplitude_spectrum(part.time, radial, window="blackmanharris", unit="N")
+        ax.plot(sp.freq[1:], sp.amplitude[1:], label=name, **model_style(name, i))
+        positive = sp.amplitude[1:][sp.amplitude[1:] > 0.0]
+        if positive.size:
+            top = max(top, float(np.max(positive)))
+            lows.append(float(np.percentile(positive, 1)))
+    _draw_spectrum_markers(ax, markers, "", fmax, 1.0)
+    ax.set_xlim(0.0, fmax)
+    ax.set_yscale("log", nonpositive="mask")
+    if top > 0.0:
+        ax.set_ylim(max(0.5 * min(lows), top * 1e-12), top * 5.0)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("radial force amplitude [N]")
+    ax.grid(True, alpha=0.3, which="both", lw=0.3)
+    if ax.get_lines():
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    clearance = next(b.radial_clearance for b in case.gearbox.bearings if b.name == bearing)
+    ax.set_title(f"{case.name}: spectrum of bearing {bearing}'s radial force (clearance {clearance * 1e3:g} mm), "
+                 f"steady window {window[0]:.4g}–{window[1]:.4g} s (Blackman-Harris)", fontsize=10)
+    return fig
+
+
 # --------------------------------------------------------------------------- #
 # rattle
 # --------------------------------------------------------------------------- #
@@ -416,6 +464,10 @@ def save_comparison_figures(case: Case, results: dict[str, Result], out: Path, c
         for mesh in case.gearbox.meshes:
             fig = spectrum_figure(case, results, mesh.name, window, axis, reference, markers)
             paths.append(_save(fig, out / f"spectrum_{mesh.name}.png"))
+        for b in case.gearbox.bearings:  # the bearings with clearance (builders/parts/bearing_clearance.py)
+            if b.radial_clearance > 0.0:
+                fig = bearing_spectrum_figure(case, results, b.name, window, reference, markers)
+                paths.append(_save(fig, out / f"spectrum_bearing_{b.name}.png"))
     fig = rattle_figure(case, (comparison or {}).get("rattle") or {}, window)
     if fig is not None:
         paths.append(_save(fig, out / "rattle.png"))
