@@ -7,6 +7,8 @@ A path names one field, or several, of a case file's TOML data:
     drag[fifth_wheel].constant_Nm an item without a name by its gear ([[drag]])
     mesh[*].backlash_mm           that key of every [[mesh]] item
     mesh[2].backlash_mm           by position (from 0)
+    shaft[input].sections[0].inner_d_mm   a key of a nested table (an array of them by
+                                  position: ``sections[i]``; a single one: ``gear[g].bushing.radial_stiffness_N_per_m``)
     shift                         a whole array of tables (the value is the list of tables)
     load                          a whole single table (the value is a table)
 
@@ -28,7 +30,8 @@ from flexgear.model.case import schema
 
 __all__ = ["PathError", "Target", "parse", "resolve", "assign"]
 
-_PATH = re.compile(r"^(?P<table>[A-Za-z_][A-Za-z0-9_]*)(?:\[(?P<sel>[^\]]+)\])?(?:\.(?P<key>[A-Za-z_][A-Za-z0-9_]*))?$")
+_PATH = re.compile(r"^(?P<table>[A-Za-z_][A-Za-z0-9_]*)(?:\[(?P<sel>[^\]]+)\])?(?:\.(?P<key>[A-Za-z_][A-Za-z0-9_]*))?"
+                   r"(?:\[(?P<sub_index>[0-9]+)\])?(?:\.(?P<sub_key>[A-Za-z_][A-Za-z0-9_]*))?$")
 #: The field that names an item of each array of tables, when it has no ``name``.
 _ITEM_NAME = {"drag": "gear"}
 
@@ -46,15 +49,26 @@ class Target:
     table: str
     index: int | None
     key: str | None
+    sub_index: int | None = None  # the item of a nested array of tables (``sections[i]``)
+    sub_key: str | None = None    # the key in the nested table
 
     def __str__(self) -> str:
         sel = f"[{self.index}]" if self.index is not None else ""
-        return f"{self.table}{sel}" + (f".{self.key}" if self.key else "")
+        sub = (f"[{self.sub_index}]" if self.sub_index is not None else "") + \
+            (f".{self.sub_key}" if self.sub_key else "")
+        return f"{self.table}{sel}" + (f".{self.key}" if self.key else "") + sub
 
 
 def parse(path: str) -> tuple[str, str | None, str | None]:
-    """(table, selector, key) of ``path`` after checking table and key against the
-    case schema; PathError otherwise."""
+    """(table, selector, key) of ``path`` after checking table and key (and a nested
+    table's index and key, :func:`parse_nested`) against the case schema; PathError
+    otherwise."""
+    table, sel, key, _, _ = parse_nested(path)
+    return table, sel, key
+
+
+def parse_nested(path: str) -> tuple[str, str | None, str | None, int | None, str | None]:
+    """(table, selector, key, nested index, nested key) of ``path`` (see :func:`parse`)."""
     if not isinstance(path, str):
         raise PathError(f"a field path must be a string, got {path!r}")
     m = _PATH.match(path.strip())
@@ -62,6 +76,8 @@ def parse(path: str) -> tuple[str, str | None, str | None]:
         raise PathError(f"{path!r} is not a field path (write table.key, array[name].key, array[*].key "
                         "or array[index].key)")
     table, sel, key = m.group("table"), m.group("sel"), m.group("key")
+    sub_index = int(m.group("sub_index")) if m.group("sub_index") is not None else None
+    sub_key = m.group("sub_key")
     s = schema()
     if table not in s["arrays"] and table not in s["tables"]:
         raise PathError(f"unknown table {table!r} in {path!r} (tables: {', '.join(s['tables'] + s['arrays'])})")
@@ -72,12 +88,38 @@ def parse(path: str) -> tuple[str, str | None, str | None]:
     if table in s["arrays"] and sel is None and key is not None:
         raise PathError(f"[[{table}]] is an array of tables: say which item, {table}[name].{key} or "
                         f"{table}[*].{key}")
-    return table, sel, key
+    if sub_index is not None or sub_key is not None:
+        from flexgear.model.case_fields import NESTED
+        kind = NESTED.get((table, key))
+        if kind is None:
+            raise PathError(f"{table}.{key} holds no nested table (nested: "
+                            f"{', '.join(f'{t}.{k}' for t, k in NESTED)})")
+        if sub_key is not None and sub_key not in s["keys"][kind]:
+            raise PathError(f"{table}.{key} has no key {sub_key!r} (keys: {', '.join(s['keys'][kind])})")
+    return table, sel, key, sub_index, sub_key
 
 
 def resolve(path: str, data: dict) -> list[Target]:
     """The fields ``path`` sets in the case data ``data`` (parsed TOML)."""
-    table, sel, key = parse(path)
+    table, sel, key, sub_index, sub_key = parse_nested(path)
+    out = _resolve_item(path, data, table, sel, key)
+    if sub_index is None and sub_key is None:
+        return out
+    nested = []
+    for t in out:
+        holder = data.get(t.table) if t.index is None else data[t.table][t.index]
+        value = holder.get(t.key) if isinstance(holder, dict) else None
+        if sub_index is not None:
+            if not isinstance(value, list) or sub_index >= len(value):
+                n = len(value) if isinstance(value, list) else 0
+                raise PathError(f"{path!r}: {t} has {n} nested tables (index from 0)")
+        elif not isinstance(value, dict):
+            raise PathError(f"{path!r}: {t} is not a table in the base case")
+        nested.append(Target(t.table, t.index, t.key, sub_index, sub_key))
+    return nested
+
+
+def _resolve_item(path: str, data: dict, table: str, sel, key) -> list[Target]:
     if sel is None:
         return [Target(table, None, key)]
     items = data.get(table, [])
@@ -105,6 +147,17 @@ def resolve(path: str, data: dict) -> list[Target]:
 def assign(data: dict, target: Target, value) -> None:
     """Write ``value`` (a deep copy) at ``target`` in ``data``, in place."""
     value = copy.deepcopy(value)
+    if target.sub_index is not None or target.sub_key is not None:
+        holder = data[target.table] if target.index is None else data[target.table][target.index]
+        nested = holder[target.key]
+        if target.sub_index is not None:
+            if target.sub_key is None:
+                nested[target.sub_index] = value
+            else:
+                nested[target.sub_index][target.sub_key] = value
+        else:
+            nested[target.sub_key] = value
+        return
     if target.index is None:
         if target.key is None:
             data[target.table] = value
@@ -125,4 +178,10 @@ def overlaps(a: Target, b: Target) -> bool:
         return False
     if a.index is not None and b.index is not None and a.index != b.index:
         return False
-    return a.key is None or b.key is None or a.key == b.key
+    if not (a.key is None or b.key is None or a.key == b.key):
+        return False
+    if a.key is None or b.key is None:
+        return True
+    if a.sub_index is not None and b.sub_index is not None and a.sub_index != b.sub_index:
+        return False
+    return a.sub_key is None or b.sub_key is None or a.sub_key == b.sub_key

@@ -148,3 +148,25 @@ def test_the_command_line_refuses_a_bad_study_with_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith(f"error: {bad}: axis[speed_rpm] = -5.0") and "engine.mean_speed_rpm" in err
     assert not (tmp_path / "out").exists()  # nothing ran, nothing was written
+
+
+def test_nested_paths_set_a_shaft_bore():
+    """shaft[input].sections[0].inner_d_mm: a bore study (the hollow-shaft d/D study of
+    the rigid-flex transmission paper) through the study runner's field paths."""
+    import tomllib
+    data = tomllib.loads(PAIR.read_text())
+    assert resolve("shaft[input].sections[0].inner_d_mm", data) == [Target("shaft", 0, "sections", 0, "inner_d_mm")]
+    for bad, words in [("shaft[input].sections[3].inner_d_mm", "has 1 nested tables"),
+                       ("shaft[input].sections[0].bore_mm", "has no key 'bore_mm'"),
+                       ("shaft[input].position_mm[0]", "holds no nested table")]:
+        with pytest.raises(PathError, match=__import__("re").escape(words)):
+            resolve(bad, data)
+    axes = ('[[axis]]\nname = "bore_ratio"\nfield = "shaft[input].sections[0].inner_d_mm"\n'
+            'values = [7.0, 8.0]\n')
+    pts = study(axes).points()
+    assert [p.case.gearbox.shaft("input").sections[0].inner_diameter for p in pts] == \
+        pytest.approx([7.0e-3, 8.0e-3], rel=1e-12)
+    # a whole-section setting and a key of it are one field
+    assert overlaps(Target("shaft", 0, "sections", 0, None), Target("shaft", 0, "sections", 0, "inner_d_mm"))
+    assert not overlaps(Target("shaft", 0, "sections", 0, "inner_d_mm"), Target("shaft", 0, "sections", 1,
+                                                                                  "inner_d_mm"))
