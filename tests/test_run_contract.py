@@ -31,25 +31,24 @@ SHORT = "0.005"  # s
 OUTPUT_PERIOD = 1e-4  # s, single_pair_rattle's output_period_s
 
 
+def _pair_with(tmp_path: Path, name: str, after: str, line: str) -> Path:
+    """single_pair_rattle with ``line`` inserted after ``after``, written as ``name``."""
+    text = PAIR.read_text()
+    assert after in text
+    path = tmp_path / name
+    path.write_text(text.replace(after, after + line, 1))
+    return path
+
+
 def _clearance_case(tmp_path: Path) -> Path:
     """single_pair_rattle with a radial clearance in its second bearing (input_rear)."""
-    text = PAIR.read_text()
-    marker = 'name = "input_rear"\n'
-    assert marker in text
-    path = tmp_path / "clearance.toml"
-    path.write_text(text.replace(marker, marker + "radial_clearance_mm = 0.05\n", 1))
-    return path
+    return _pair_with(tmp_path, "clearance.toml", 'name = "input_rear"\n', "radial_clearance_mm = 0.05\n")
 
 
 def _fine_mesh_case(tmp_path: Path) -> Path:
     """single_pair_rattle with a 0.05 mm Tet10 element size: a valid case that the
     modal model refuses (its mesh would not fit in memory), the others run."""
-    text = PAIR.read_text()
-    marker = "[solver]\n"
-    assert marker in text
-    path = tmp_path / "fine_mesh.toml"
-    path.write_text(text.replace(marker, marker + "mesh_size_mm = 0.05\n", 1))
-    return path
+    return _pair_with(tmp_path, "fine_mesh.toml", "[solver]\n", "mesh_size_mm = 0.05\n")
 
 
 class _FailingSolver(exudyn.MainSolverImplicitSecondOrder):
