@@ -43,6 +43,7 @@ from flexgear.model.gearbox import (
     Material,
     Shaft,
     ShaftSection,
+    StressSection,
     Synchronizer,
 )
 from flexgear.model.manoeuvre import (
@@ -106,7 +107,8 @@ _BARE_KEY_RE = re.compile(r"[A-Za-z0-9_\-]+")
 MAX_FILE_BYTES = 10_000_000
 _LENGTH_TOL = 1e-9  # m, round-off allowance for positions read from mm
 
-_TOP_LEVEL_ARRAYS = ("material", "shaft", "gear", "disc", "mesh", "bearing", "synchronizer", "drag", "shift")
+_TOP_LEVEL_ARRAYS = ("material", "shaft", "gear", "disc", "mesh", "bearing", "synchronizer", "drag", "shift",
+                     "section")
 _TOP_LEVEL_TABLES = ("case", "engine", "load", "clutch", "vehicle", "solver")
 
 _MISSING = object()
@@ -125,9 +127,11 @@ PLAUSIBLE: dict[tuple[str, str], tuple[float, float]] = {
     ("shaft", "start_mm"): (-1e4, 1e4),
     ("shaft", "damping_beta_s"): (0.0, 1e-2),
     ("shaft", "max_segment_length_mm"): (0.0, 1e4),
-    ("section", "length_mm"): (0.01, 1e4),
-    ("section", "outer_d_mm"): (0.5, 2000.0),
-    ("section", "inner_d_mm"): (0.0, 2000.0),
+    ("shaft_section", "length_mm"): (0.01, 1e4),
+    ("shaft_section", "outer_d_mm"): (0.5, 2000.0),
+    ("shaft_section", "inner_d_mm"): (0.0, 2000.0),
+    ("section", "torsion_factor"): (1.0, 10.0),
+    ("section", "bending_factor"): (1.0, 10.0),
     ("gear", "z_mm"): (-1e4, 1e4),
     ("gear", "teeth"): (5, 1000),
     ("gear", "normal_module_mm"): (0.1, 100.0),
@@ -226,7 +230,8 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "material": ("name", "youngs_modulus_GPa", "poisson_ratio", "density_kg_m3"),
     "shaft": ("name", "position_mm", "start_mm", "material", "sections", "extra_stations_mm",
               "damping_beta_s", "max_segment_length_mm"),
-    "section": ("length_mm", "outer_d_mm", "inner_d_mm"),
+    "shaft_section": ("length_mm", "outer_d_mm", "inner_d_mm"),
+    "section": ("name", "shaft", "z_mm", "torsion_factor", "bending_factor"),
     "gear": ("name", "shaft", "z_mm", "teeth", "normal_module_mm", "face_width_mm",
              "normal_pressure_angle_deg", "helix_angle_deg", "hand", "profile_shift", "mount",
              "material", "mass_kg", "polar_inertia_kg_m2", "diametral_inertia_kg_m2", "bushing"),
@@ -637,9 +642,11 @@ class _Loader:
         for i, t in enumerate(data.get("synchronizer", [])):
             syncs.append(self._read_synchronizer(t, i, shaft_by, gear_by, syncs))
         self._unique("synchronizer", syncs)
+        sections = self._unique("section", [self._read_section(t, i, shaft_by)
+                                            for i, t in enumerate(data.get("section", []))])
         gearbox = Gearbox(materials=tuple(materials), shafts=tuple(shafts), gears=tuple(gears),
                           meshes=tuple(meshes), bearings=tuple(bearings), synchronizers=tuple(syncs),
-                          discs=tuple(discs))
+                          discs=tuple(discs), sections=tuple(sections))
 
         solver = self._read_solver(_Table(self, data.get("solver", {}), "solver", "solver"))
         engine = self._read_engine(_Table(self, data["engine"], "engine", "engine"), shaft_by)
@@ -711,7 +718,7 @@ class _Loader:
             if not isinstance(s, dict):
                 self.fail(f"{t.field('sections')}[{j}]",
                           f"expected a table {{length_mm = ..., outer_d_mm = ...}}, got {_type_name(s)}")
-            st = _Table(self, s, f"{t.field('sections')}[{j}]", "section")
+            st = _Table(self, s, f"{t.field('sections')}[{j}]", "shaft_section")
             length = st.number("length_mm", check=_gt(0), what="section length [mm]")
             outer = st.number("outer_d_mm", check=_gt(0), what="outer diameter [mm]")
             inner = st.number("inner_d_mm", 0.0, check=_ge(0))
@@ -853,6 +860,22 @@ class _Loader:
             mass, polar, diametral = _disc_properties(material.density, outer, inner, width)
         return Disc(name=name, shaft=shaft.name, z_position=z, mass=mass, polar_inertia=polar,
                     diametral_inertia=diametral)
+
+    # -------------------------------------------------------------- [[section]]
+    def _read_section(self, raw: dict, i: int, shaft_by: dict) -> StressSection:
+        """A shaft section whose internal forces and nominal stresses become channels
+        (section/<name>/...), with its stress-concentration factors."""
+        t = _Table(self, raw, _item("section", i, raw), "section")
+        name = t.name()
+        shaft = self._ref(t, "shaft", shaft_by, "shaft")
+        z = t.number("z_mm", what="axial position of the section [mm]")
+        if z < shaft.start - _LENGTH_TOL or z > shaft.end + _LENGTH_TOL:
+            t.fail("z_mm", f"section at z = {z * 1e3:g} mm is outside its shaft {shaft.name!r}, which runs "
+                           f"from {shaft.start * 1e3:g} to {shaft.end * 1e3:g} mm")
+        kt = t.number("torsion_factor", 1.0, check=_ge(1), what="stress-concentration factor in torsion [-]")
+        kb = t.number("bending_factor", 1.0, check=_ge(1), what="stress-concentration factor in bending [-]")
+        return StressSection(name=name, shaft=shaft.name, z_position=min(max(z, shaft.start), shaft.end),
+                             torsion_factor=kt, bending_factor=kb)
 
     # -------------------------------------------------------------- [[mesh]]
     def _read_mesh(self, raw: dict, i: int, gear_by: dict, shaft_by: dict, earlier: list) -> GearMesh:

@@ -32,7 +32,7 @@ DOC = Path(__file__).resolve().parents[2] / "docs" / "case-format.md"
 
 #: (table kind, key) -> the kind of the table(s) under that key
 NESTED: dict[tuple[str, str], str] = {
-    ("shaft", "sections"): "section",
+    ("shaft", "sections"): "shaft_section",
     ("gear", "bushing"): "bushing",
     ("mesh", "impact"): "impact",
 }

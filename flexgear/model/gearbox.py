@@ -252,6 +252,21 @@ class Disc:
 
 
 @dataclass(frozen=True)
+class StressSection:
+    """A cut through a shaft where flexgear reports the internal forces and nominal
+    stresses (``[[section]]``; builders/sections.py): ``z_position`` [m] on
+    ``shaft``, stress-concentration factors ``torsion_factor`` K_t,τ and
+    ``bending_factor`` K_t,σ [-] (≥ 1; e.g. a spline root or a shoulder fillet, from
+    Peterson's tables)."""
+
+    name: str
+    shaft: str
+    z_position: float
+    torsion_factor: float = 1.0
+    bending_factor: float = 1.0
+
+
+@dataclass(frozen=True)
 class Gearbox:
     materials: tuple[Material, ...]
     shafts: tuple[Shaft, ...]
@@ -260,6 +275,7 @@ class Gearbox:
     bearings: tuple[Bearing, ...]
     synchronizers: tuple[Synchronizer, ...] = ()
     discs: tuple[Disc, ...] = ()
+    sections: tuple["StressSection", ...] = ()
 
     def discs_on(self, shaft: str) -> tuple[Disc, ...]:
         return tuple(d for d in self.discs if d.shaft == shaft)

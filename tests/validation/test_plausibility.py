@@ -30,7 +30,7 @@ def documented_rows() -> dict[tuple[str, str], str]:
         if row and kind:
             key, k = row.group(1), kind
             if key.startswith("sections[i]."):
-                k, key = "section", key.split(".", 1)[1]
+                k, key = "shaft_section", key.split(".", 1)[1]
             rows[(k, key)] = line
     return rows
 

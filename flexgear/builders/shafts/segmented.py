@@ -89,9 +89,45 @@ class SegmentedShafts:
         condensed statically to the stations: exact for loads at the stations,
         and a bearing between two stations sits where it is. The bearing maps are
         the condensation's rows for the bearing nodes."""
+        beam, _, D, cond, node_at = self._condensed_beam(case, shaft, stations, grounded)
+        T = cond.T
+        maps = {b.name: T[beam.node_dofs(node_at(b.z_position))] for b in case.gearbox.bearings_on(shaft.name)}
+        Dc = T.T @ D @ T
+        return ShaftStiffness(cond.K, 0.5 * (Dc + Dc.T), maps)
+
+    def section_map(self, case: Case, shaft: Shaft, stations: list[float], z: float,
+                    grounded: frozenset[str] | None = None) -> np.ndarray:
+        """(6, 6 n_stations) matrix R: the internal force resultants at the cut z,
+        [F_x, F_y, F_z, M_x, M_y, M_z] [N, N·m] that the part of the shaft beyond z
+        exerts on the part before it, = R @ (station coordinates). From the beam's
+        quasi-static interior (the same condensation as :meth:`stiffness`, with z a
+        node) and the Timoshenko element left of z: its end force at z is
+        k_e[6:12] u_e (Przemieniecki, "Theory of Matrix Structural Analysis", 1968;
+        the element is exact for end loads). At the shaft's start the element right of
+        z gives −k_e[0:6] u_e. A point load at z itself (a gear on the cut) counts
+        to the part beyond it."""
+        from flexgear.fe.beam import timoshenko_element
+        beam, _, _, cond, node_at = self._condensed_beam(case, shaft, stations, grounded, extra=(z,))
+        T = cond.T
+        j = node_at(z)
+        e0, right_end = (j - 1, True) if j > 0 else (0, False)
+        za, zb = beam.z[e0], beam.z[e0 + 1]
+        sec = shaft.section_at(0.5 * (za + zb))
+        mat = shaft.material
+        ke, _ = timoshenko_element(mat.youngs_modulus, mat.shear_modulus, mat.density, zb - za,
+                                   sec.outer_diameter, sec.inner_diameter, case.solver.shear_coefficient)
+        rows = np.concatenate([beam.node_dofs(e0), beam.node_dofs(e0 + 1)])
+        u = T[rows]
+        return ke[6:12] @ u if right_end else -(ke[0:6] @ u)
+
+    def _condensed_beam(self, case: Case, shaft: Shaft, stations: list[float],
+                        grounded: frozenset[str] | None, extra: tuple[float, ...] = ()):
+        """(beam, K with the grounded bearings' springs, D, condensation, node_at):
+        the shaft's beam with nodes at the stations, the bearings and ``extra``
+        points, and its static condensation to the stations (``.K``, ``.T``)."""
         bearings = case.gearbox.bearings_on(shaft.name)
         points = list(stations)
-        for z in sorted(b.z_position for b in bearings):  # a bearing within 1 µm of a station sits on it
+        for z in sorted([b.z_position for b in bearings] + list(extra)):  # within 1 µm of a point: on it
             if min(abs(z - p) for p in points) > MERGE_TOLERANCE:
                 points.append(z)
         points.sort()
@@ -110,11 +146,7 @@ class SegmentedShafts:
             K[np.ix_(dofs, dofs)] += k
             D[np.ix_(dofs, dofs)] += c
         masters = np.concatenate([beam.node_dofs(node_at(z)) for z in stations])
-        cond = condense_to_stations(K, None, masters)
-        T = cond.T
-        maps = {b.name: T[beam.node_dofs(node_at(b.z_position))] for b in bearings}
-        Dc = T.T @ D @ T
-        return ShaftStiffness(cond.K, 0.5 * (Dc + Dc.T), maps)
+        return beam, K, D, condense_to_stations(K, None, masters), node_at
 
 
 def subdivided(points: list[float], longest: float) -> list[float]:
