@@ -1,4 +1,4 @@
-"""Command line: ``flexgear run | validate | modes | interference | plot-layout | bench | sweep``.
+"""Command line: ``flexgear run | validate | modes | interference | plot-layout | bench | sweep | fatigue``.
 
     flexgear --version
     flexgear [-v | -vv] COMMAND ...
@@ -10,6 +10,8 @@
     flexgear plot-layout CASE [--out FILE.png]
     flexgear bench CASE [--models torsional,rigid,equivalent,modal] [--reference modal] [--out DIR] [--end-time T] [--jobs N]
     flexgear sweep STUDY [--out DIR] [--workers N] [--scheduler ADDRESS] [--resume] [--keep-results] [--quiet]
+    flexgear fatigue RESULT --section S --ultimate-MPa X [--stress von_mises|shear] [--settle T] [--survival P]
+                     [--log10-std S] [--mean-correction goodman|gerber|none] [--vehicle-speed-kmh V] [--json]
 
 ``sweep`` runs a parameter study (docs/study-format.md) on dask.distributed: every
 point is resolved and validated first (exit 2 naming axis, value and field), then
@@ -458,6 +460,53 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def cmd_fatigue(args) -> int:
+    import json
+
+    from flexgear.analysis.section_fatigue import section_life
+    from flexgear.atomic import staged
+    from flexgear.results.result import load_result
+    folder = Path(args.result)
+    try:
+        result = load_result(folder)
+    except (OSError, ValueError, KeyError) as exc:
+        raise OutputError(f"cannot read the result {folder}: {exc}") from None
+    src = str(folder)
+    if not (args.ultimate_MPa > 0):
+        raise CaseError(src, "--ultimate-MPa", f"the tensile strength must be > 0 MPa, got {args.ultimate_MPa}")
+    if not (0.0 < args.survival < 1.0):
+        raise CaseError(src, "--survival", f"must be a probability strictly between 0 and 1, got {args.survival}")
+    try:
+        life = section_life(result, args.section, args.ultimate_MPa * 1e6, stress=args.stress, settle=args.settle,
+                            survival=args.survival, mean_correction=args.mean_correction, log10_std=args.log10_std,
+                            vehicle_speed=None if args.vehicle_speed_kmh is None else args.vehicle_speed_kmh / 3.6)
+    except KeyError as exc:
+        raise CaseError(src, "--section", str(exc.args[0])) from None
+    data = life.as_dict()
+    target = (folder if folder.is_dir() else folder.parent) / f"fatigue_{args.section}.json"
+    with staged(target) as (tmp,):
+        tmp.write_text(json.dumps(data, indent=2, default=float))
+    if args.json:
+        print(json.dumps(data, indent=2, default=float))
+        return 0
+    t0, t1 = life.window
+    print(f"{life.channel}: {life.cycles:.1f} cycles in {t1 - t0:.4g} s (t = {t0:.4g} … {t1:.4g} s), "
+          f"largest amplitude {life.max_amplitude / 1e6:.4g} MPa")
+    c = life.curve
+    print(f"  S-N: N = {c.n_ref:.3g} (S / {c.s_ref / 1e6:.4g} MPa)^-{c.k:.3g}, endurance {c.endurance / 1e6:.4g} MPa"
+          f" (estimate from S_ut = {args.ultimate_MPa:g} MPa), survival {life.survival:g}, "
+          f"mean correction {life.mean_correction}")
+    print("  amplitude bin [MPa]      cycles     damage share")
+    for b in life.bins:
+        print(f"  {b['lower_Pa'] / 1e6:9.4g} … {b['upper_Pa'] / 1e6:<9.4g} {b['cycles']:10.1f} {b['damage']:10.3g} "
+              f"{100 * b['share']:5.1f} %")
+    km = f", {life.km:.4g} km" if life.km is not None else ""
+    print(f"  damage {life.damage:.4g} per window: life {life.life_hours:.4g} h{km} "
+          "(the window repeated without end)")
+    print(f"written: {target.resolve()}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``flexgear`` argument parser: ``--version``, ``-v`` and the commands,
     each option's default shown in ``--help``."""
@@ -549,6 +598,24 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--keep-results", action="store_true", help="keep each point's result.h5 (default: summaries only)")
     p.add_argument("--quiet", action="store_true", help="no progress (default: a bar on a terminal, log lines with -v elsewhere)")
     p.set_defaults(func=cmd_sweep)
+    p = add("fatigue", help="fatigue life of a [[section]] from a result: rainflow, mean-stress correction, "
+                            "S-N curve, Miner damage (writes fatigue_<section>.json beside the result)")
+    p.add_argument("result", help="a result folder (or its result.h5) with section channels (equivalent model)")
+    p.add_argument("--section", required=True, help="the [[section]] name (default: none, required)")
+    p.add_argument("--ultimate-MPa", dest="ultimate_MPa", type=float, required=True,
+                   help="tensile strength of the shaft material [MPa], e.g. 1483 for 20Cr2Ni4A (default: none, required)")
+    p.add_argument("--stress", choices=("von_mises", "shear"), default="von_mises",
+                   help="the stress channel counted")
+    p.add_argument("--settle", type=float, default=0.0, help="count from this time [s] (default: 0 s, the whole run)")
+    p.add_argument("--survival", type=float, default=0.5, help="survival probability of the P-S-N curve")
+    p.add_argument("--log10-std", dest="log10_std", type=float, default=0.0,
+                   help="scatter of log10 N for the P-S-N curve (default: 0, no scatter)")
+    p.add_argument("--mean-correction", dest="mean_correction", choices=("goodman", "gerber", "none"),
+                   default="goodman", help="mean-stress correction")
+    p.add_argument("--vehicle-speed-kmh", dest="vehicle_speed_kmh", type=float,
+                   help="also give the life in km at this speed (default: hours only)")
+    p.add_argument("--json", action="store_true", help="print JSON (default: a table)")
+    p.set_defaults(func=cmd_fatigue)
     return parser
 
 
