@@ -344,6 +344,16 @@ def case_from_data(data: dict, source: str = "<data>") -> Case:
 
 
 # ============================================================================ small helpers
+def _z_on_shaft(t: "_Table", shaft: Shaft, label: str, what: str) -> float:
+    """``z_mm`` of a part on ``shaft`` [m], refused outside the shaft (by more than
+    the length tolerance)."""
+    z = t.number("z_mm", what=what)
+    if z < shaft.start - _LENGTH_TOL or z > shaft.end + _LENGTH_TOL:
+        t.fail("z_mm", f"{label} at z = {z * 1e3:g} mm is outside its shaft {shaft.name!r}, which runs "
+                       f"from {shaft.start * 1e3:g} to {shaft.end * 1e3:g} mm")
+    return z
+
+
 def _unit_of(key: str) -> tuple[float, str]:
     best = ""
     for suffix in _UNITS:
@@ -834,10 +844,7 @@ class _Loader:
         t = _Table(self, raw, _item("disc", i, raw), "disc")
         name = t.name()
         shaft = self._ref(t, "shaft", shaft_by, "shaft")
-        z = t.number("z_mm", what="axial position of the disc centre [mm]")
-        if z < shaft.start - _LENGTH_TOL or z > shaft.end + _LENGTH_TOL:
-            t.fail("z_mm", f"disc at z = {z * 1e3:g} mm is outside its shaft {shaft.name!r}, which runs "
-                           f"from {shaft.start * 1e3:g} to {shaft.end * 1e3:g} mm")
+        z = _z_on_shaft(t, shaft, "disc", "axial position of the disc centre [mm]")
         given = [k for k in ("mass_kg", "polar_inertia_kg_m2", "diametral_inertia_kg_m2") if t.has(k)]
         shape = [k for k in ("outer_d_mm", "inner_d_mm", "width_mm", "material") if t.has(k)]
         if given and shape:
@@ -868,10 +875,7 @@ class _Loader:
         t = _Table(self, raw, _item("section", i, raw), "section")
         name = t.name()
         shaft = self._ref(t, "shaft", shaft_by, "shaft")
-        z = t.number("z_mm", what="axial position of the section [mm]")
-        if z < shaft.start - _LENGTH_TOL or z > shaft.end + _LENGTH_TOL:
-            t.fail("z_mm", f"section at z = {z * 1e3:g} mm is outside its shaft {shaft.name!r}, which runs "
-                           f"from {shaft.start * 1e3:g} to {shaft.end * 1e3:g} mm")
+        z = _z_on_shaft(t, shaft, "section", "axial position of the section [mm]")
         kt = t.number("torsion_factor", 1.0, check=_ge(1), what="stress-concentration factor in torsion [-]")
         kb = t.number("bending_factor", 1.0, check=_ge(1), what="stress-concentration factor in bending [-]")
         return StressSection(name=name, shaft=shaft.name, z_position=min(max(z, shaft.start), shaft.end),
@@ -985,10 +989,7 @@ class _Loader:
         t = _Table(self, raw, _item("bearing", i, raw), "bearing")
         name = t.name()
         shaft = self._ref(t, "shaft", shaft_by, "shaft")
-        z = t.number("z_mm", what="axial position of the bearing centre [mm]")
-        if z < shaft.start - _LENGTH_TOL or z > shaft.end + _LENGTH_TOL:
-            t.fail("z_mm", f"bearing at z = {z * 1e3:g} mm is outside its shaft {shaft.name!r}, which runs "
-                           f"from {shaft.start * 1e3:g} to {shaft.end * 1e3:g} mm")
+        z = _z_on_shaft(t, shaft, "bearing", "axial position of the bearing centre [mm]")
         b = Bearing(
             name=name, shaft=shaft.name, z_position=z,
             radial_stiffness=t.number("radial_stiffness_N_per_m", check=_gt(0), what="radial stiffness [N/m]"),

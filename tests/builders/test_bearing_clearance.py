@@ -21,23 +21,14 @@ from flexgear.builders.registry import get_builder  # noqa: E402
 from flexgear.model.case import loads_case  # noqa: E402
 from flexgear.simulation.runner import run  # noqa: E402
 
+from shaft_case import steel_shaft  # noqa: E402
+
 C, K, D, F = 0.05e-3, 1.0e8, 2.0e3, 2000.0  # m, N/m, N·s/m, N
 
 CASE = f"""
 [case]
 name = "clearance_rotor"
-[[material]]
-name = "steel"
-youngs_modulus_GPa = 210.0
-poisson_ratio = 0.3
-density_kg_m3 = 7850.0
-[[shaft]]
-name = "s"
-position_mm = [0.0, 0.0]
-start_mm = 0.0
-material = "steel"
-sections = [{{ length_mm = 100.0, outer_d_mm = 30.0 }}]
-[[disc]]
+{steel_shaft("s", 100.0, 30.0)}[[disc]]
 name = "rotor"
 shaft = "s"
 z_mm = 50.0

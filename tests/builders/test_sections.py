@@ -22,23 +22,14 @@ from flexgear.builders.sections import section_stresses  # noqa: E402
 from flexgear.model.case import loads_case  # noqa: E402
 from flexgear.simulation.runner import run  # noqa: E402
 
+from shaft_case import steel_shaft  # noqa: E402
+
 D, BORE = 30e-3, 15e-3
 
 CASE = """
 [case]
 name = "section_shaft"
-[[material]]
-name = "steel"
-youngs_modulus_GPa = 210.0
-poisson_ratio = 0.3
-density_kg_m3 = 7850.0
-[[shaft]]
-name = "s"
-position_mm = [0.0, 0.0]
-start_mm = 0.0
-material = "steel"
-sections = [{ length_mm = 200.0, outer_d_mm = 30.0, inner_d_mm = 15.0 }]
-[[disc]]
+""" + steel_shaft("s", 200.0, 30.0, 15.0) + """[[disc]]
 name = "rotor"
 shaft = "s"
 z_mm = 100.0
