@@ -40,6 +40,7 @@ from flexgear.physics.gear_geometry import GearGeometry, working_centre_distance
 sys.path.insert(0, str(Path(__file__).parent))
 from pair_case import STEEL, disc  # noqa: E402
 from test_discs import DISCS  # noqa: E402  (the two end discs of the disc tests)
+from shaft_case import steel_shaft  # noqa: E402
 
 pytest.importorskip("gmsh")
 
@@ -52,19 +53,7 @@ SHAFT = """
 name = "interfaces"
 description = "uniform steel shaft d 40 x L 400 mm"
 
-[[material]]
-name = "steel"
-youngs_modulus_GPa = 210.0
-poisson_ratio = 0.3
-density_kg_m3 = 7850.0
-
-[[shaft]]
-name = "shaft"
-position_mm = [0.0, 0.0]
-start_mm = 0.0
-material = "steel"
-sections = [{ length_mm = 400.0, outer_d_mm = 40.0 }]
-EXTRA
+""" + steel_shaft("shaft", 400.0, 40.0) + """EXTRA
 BODIES
 
 [engine]
