@@ -135,3 +135,35 @@ def test_every_model_runs_the_single_pair_with_clearance(model):
     else:
         # the journal crosses 0.3 mm of clearance first: no bearing force in the first samples
         assert f[1] == 0.0
+
+
+def test_clearance_on_a_loaded_shaft_adds_low_frequency_content():
+    """three_speed_gearbox (263 N·m), equivalent model, 0.1–0.3 s: the input shaft's
+    bearings at 0 and 0.3 mm clearance (the rigid-flex study's comparison). The mean
+    bearing loads (statics: the journal rests on its race) agree within 0.1 %
+    (measured 0.03 %); with clearance the fluctuation grows (r.m.s. of the radial force
+    about its mean: measured 3.1× and 2.1×) and the spectrum below 200 Hz fills in
+    (median amplitude of the 5–200 Hz bins: measured 2.3× and 2.2×) — the
+    continuous low-frequency spectrum the study shows. Asserted: ≥ 1.5× each."""
+    import tomllib
+    from pathlib import Path
+    from flexgear.analysis.spectrum import amplitude_spectrum
+    from flexgear.model.case import case_from_data
+    base = tomllib.loads((Path(__file__).resolve().parents[2] / "cases" / "three_speed_gearbox.toml").read_text())
+    inputs = [b["name"] for b in base["bearing"] if b["shaft"] == base["engine"]["shaft"]]
+    stats = {}
+    for c in (0.0, 0.3):
+        for b in base["bearing"]:
+            if b["name"] in inputs:
+                b["radial_clearance_mm"] = c
+        case = case_from_data(base, f"clearance {c}")
+        r = run(get_builder("equivalent").build(case), case.solver, end_time=0.3, progress=False).window(0.1, 0.3)
+        for name in inputs:
+            f = np.hypot(r.channel(f"bearing/{name}/x"), r.channel(f"bearing/{name}/y"))
+            sp = amplitude_spectrum(r.time, f, window="blackmanharris")
+            band = (sp.freq > 5.0) & (sp.freq < 200.0)
+            stats[c, name] = (np.mean(f), np.std(f), np.median(sp.amplitude[band]))
+    for name in inputs:
+        (m0, s0, a0), (m3, s3, a3) = stats[0.0, name], stats[0.3, name]
+        assert m3 == pytest.approx(m0, rel=1e-3), name
+        assert s3 >= 1.5 * s0 and a3 >= 1.5 * a0, (name, s3 / s0, a3 / a0)
