@@ -302,7 +302,7 @@ def impulse_figure(df: pd.DataFrame, roles: dict | None, where: dict, metric: st
     if lines:
         axes[0, 0].legend(title=axis_label(lines), fontsize="small", title_fontsize="small", frameon=False)
     panel = panel_text(where)
-    fig.suptitle(_title(study, f"{split_unit(metric)[0]} per loose gear" + (f", {panel}" if panel else "")))
+    fig.suptitle(_title(study, f"{split_unit(metric)[0]} per unloaded gear" + (f", {panel}" if panel else "")))
     fig.tight_layout()
     return fig
 
@@ -374,7 +374,7 @@ def rattle_index_heatmap(df: pd.DataFrame, roles: dict | None, where: dict, *, s
     ax.set_xticks(range(values.shape[1]), [value_label(v) for v in table.columns])
     ax.set_yticks(range(values.shape[0]), list(table.index))
     ax.set_xlabel(axis_label(x))
-    ax.set_ylabel("loose gear")
+    ax.set_ylabel("unloaded gear")
     _cell_numbers(ax, values, image)
     bar = fig.colorbar(image, ax=ax)
     bar.set_label("rattle index Σ J|Δω| / s [N·m]")

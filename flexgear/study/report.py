@@ -206,7 +206,7 @@ def _ranking_findings(df: pd.DataFrame, roles: dict) -> list[str]:
     out = []
     for value, ranking in overall.items():
         head = f"With {panel_text({axis: value})}" if axis else "Over the whole study"
-        text = (f"{head}, the loose gears with the most impulse per second (impacts/s × mean impulse, "
+        text = (f"{head}, the unloaded gears with the most impulse per second (impacts/s × mean impulse, "
                 f"mean over the completed points) are {_top(ranking)} of {len(ranking)} rattling gears")
         if value in low and not low[value].empty:
             text += f"; at the lowest {split_unit(x)[0]} ({_at(x, x0)}): {_top(low[value])}"
@@ -235,7 +235,7 @@ def _lines_findings(df: pd.DataFrame, roles: dict) -> list[str]:
                      f"{_fmt(rat[lo])} → {_q(rat[hi], 'N·m')}")
     name = split_unit(axis)[0]
     out = [f"From {name} = {_at(axis, lo)} to {_at(axis, hi)} (paired means over the other axes), "
-           f"impacts/s and rattle index per loose gear: " + "; ".join(parts) + "."]
+           f"impacts/s and rattle index per unloaded gear: " + "; ".join(parts) + "."]
     combo = ", ".join(["gear", *(split_unit(a)[0] for a in keys)])
     counts = []
     for metric, what in ((IMPACTS, "impacts/s"), (RATTLE, "the rattle index")):
@@ -464,9 +464,9 @@ def _figure_rows(figures: list, out_dir: Path, roles: dict) -> list[str]:
         link = Path(os.path.relpath(path, out_dir)).as_posix()
         if path.stem.startswith("impulse"):
             per = f", one line per {axis_label(roles['lines'])}" if roles["lines"] else ""
-            what = f"per loose gear, the metric against {axis_label(roles['x'])}{per}"
+            what = f"per unloaded gear, the metric against {axis_label(roles['x'])}{per}"
         elif path.stem.startswith("rattle_index"):
-            what = f"rattle index heat map, loose gear × {axis_label(roles['x'])}"
+            what = f"rattle index heat map, unloaded gear × {axis_label(roles['x'])}"
         else:
             what = path.stem
         rows.append(f"| [{path.name}]({link}) | {_cell(what)} |")
@@ -478,7 +478,7 @@ def _means_rows(df: pd.DataFrame, roles: dict) -> list[str]:
     if t.empty:
         return ["No completed point."]
     axis = _group_axis(roles) or "study"
-    rows = [f"| {axis} | loose gear | mesh | impacts/s [1/s] | mean impulse [N·s] | rattle index [N·m] | "
+    rows = [f"| {axis} | unloaded gear | mesh | impacts/s [1/s] | mean impulse [N·s] | rattle index [N·m] | "
             "impulse per second [N·s/s] | rows |", "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in t.itertuples(index=False):
         group = "all" if r.group is None else value_label(r.group)
