@@ -212,11 +212,12 @@ def test_limit_overrides(uniform_case, no_gmsh, monkeypatch):
 
 
 def test_lumped_checks_still_come_first(no_gmsh):
-    """check() calls LumpedBuilder.check first: bearing clearance is a CaseError."""
+    """check() calls LumpedBuilder.check first: a bearing clearance on a support other
+    than ground is a CaseError (builders/assembly.check_supported)."""
     case = load_case(CASES / "three_speed_gearbox.toml")
     b0 = case.gearbox.bearings[0]
-    loose = replace(case, gearbox=replace(case.gearbox,
-                                          bearings=(replace(b0, radial_clearance=1e-5),) + case.gearbox.bearings[1:]))
+    loose = replace(case, gearbox=replace(case.gearbox, bearings=(replace(b0, radial_clearance=1e-5, support="frame"),)
+                                          + case.gearbox.bearings[1:]))
     with pytest.raises(CaseError, match="clearance") as err:
         ModalBuilder().check(loose)
     assert err.value.field.startswith("bearing[0]")
