@@ -62,6 +62,7 @@ class ShaftHandle:
     modal_shares: np.ndarray | None = None
     bearing_maps: dict[str, np.ndarray] = field(default_factory=dict)
     node_kind: NodeKind = RIGID_BODY
+    grounded: frozenset[str] = frozenset()  # bearings whose springs are in K (the discretization's ``grounded``)
 
 
 @dataclass
@@ -99,7 +100,7 @@ def check_supported(case: Case, model: str) -> None:
                             f"{b.support!r}; set it to 0")
 
 
-def bearing_support(b, supports: dict[str, Support], kind: NodeKind) -> Support:
+def _bearing_support(b, supports: dict[str, Support], kind: NodeKind) -> Support:
     """The support a bearing connects to: a clearance bearing on ground goes through
     the radial dead zone (builders/parts/bearing_clearance.py), except in a model
     without lateral motion (spin-only nodes), where the clearance has no effect."""
@@ -151,7 +152,7 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
     for shaft in gb.shafts:
         stations = discretization.stations(case, shaft)
         lumps = discretization.lumps(case, shaft, stations)
-        grounded = frozenset(b.name for b in gb.bearings_on(shaft.name) if bearing_support(b, supports, kind).grounded)
+        grounded = frozenset(b.name for b in gb.bearings_on(shaft.name) if _bearing_support(b, supports, kind).grounded)
         stiff = discretization.stiffness(case, shaft, stations, grounded=grounded)
         x, y = shaft.position
         nodes = []
@@ -163,7 +164,7 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
             nodes.append(n)
             node_ref[n] = ref
             node_inertia[n] = lump
-        sn = ShaftHandle(shaft, stations, nodes, lumps, node_kind=kind)
+        sn = ShaftHandle(shaft, stations, nodes, lumps, node_kind=kind, grounded=grounded)
         if stiff.n_modal:
             sn.modal_node = int(mbs.AddNode(NodeGenericODE2(
                 name=f"{shaft.name}_modal", numberOfODE2Coordinates=stiff.n_modal,
@@ -194,7 +195,7 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
         m = sn.bearing_maps[b.name]
         shaft_nodes = list(sn.nodes) + ([sn.modal_node] if m.shape[1] > kind.size * len(sn.nodes) else [])
         k, c = bearing_stiffness(b)
-        bearings[b.name] = bearing_support(b, supports, kind).connect(mbs, b, k, c, shaft_nodes, m)
+        bearings[b.name] = _bearing_support(b, supports, kind).connect(mbs, b, k, c, shaft_nodes, m)
         keep.append(bearings[b.name])
 
     meshes = []

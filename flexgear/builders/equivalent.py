@@ -30,17 +30,5 @@ class EquivalentBuilder(LumpedBuilder):
         """The lumped assembly, plus the channels of the case's ``[[section]]`` cuts
         (builders/sections.py: internal forces and nominal stresses)."""
         built = super().build(case)
-        built.channels.update(section_channels(case, built, self.discretization, self._grounded(case)))
+        built.channels.update(section_channels(case, built, self.discretization))
         return built
-
-    def _grounded(self, case):
-        from flexgear.builders.assembly import bearing_support
-        from flexgear.builders.parts.nodes import RIGID_BODY
-        from flexgear.builders.parts.supports import GROUND
-        supports = {"ground": GROUND, **self.supports}
-        kind = getattr(self.discretization, "node_kind", RIGID_BODY)
-
-        def grounded_of(shaft):
-            return frozenset(b.name for b in case.gearbox.bearings_on(shaft.name)
-                             if bearing_support(b, supports, kind).grounded)
-        return grounded_of

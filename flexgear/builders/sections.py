@@ -40,10 +40,15 @@ def section_stresses(torque, bending_moment, axial_force, outer_d: float, inner_
     return {"shear_stress": tau, "bending_stress": sigma_b, "von_mises": np.sqrt(sigma ** 2 + 3.0 * tau ** 2)}
 
 
-def section_channels(case, built, discretization, grounded_of) -> dict[str, ChannelSpec]:
+def _bending(resultants: np.ndarray) -> np.ndarray:
+    """|(M_x, M_y)| [N·m] of resultant rows [F_x, F_y, F_z, M_x, M_y, M_z]."""
+    return np.hypot(resultants[:, 3], resultants[:, 4])
+
+
+def section_channels(case, built, discretization) -> dict[str, ChannelSpec]:
     """The channels of every ``[[section]]`` of ``case`` for a built lumped model whose
-    discretization has ``section_map``; ``grounded_of(shaft)`` gives the bearings
-    whose springs are in that shaft's matrices. Empty when the discretization has none."""
+    discretization has ``section_map`` (with each shaft's grounded bearings as the
+    assembly built them, ``ShaftHandle.grounded``). Empty when it has none."""
     mapper = getattr(discretization, "section_map", None)
     if mapper is None:
         return {}
@@ -51,7 +56,7 @@ def section_channels(case, built, discretization, grounded_of) -> dict[str, Chan
     for s in case.gearbox.sections:
         sn = built.handles.shafts[s.shaft]
         shaft = sn.shaft
-        R = mapper(case, shaft, sn.stations, s.z_position, grounded_of(shaft))
+        R = mapper(case, shaft, sn.stations, s.z_position, sn.grounded)
         nodes = list(sn.nodes)
         sec = shaft.section_at(min(max(s.z_position, shaft.start + 1e-9), shaft.end - 1e-9))
 
@@ -60,12 +65,12 @@ def section_channels(case, built, discretization, grounded_of) -> dict[str, Chan
 
         def stress(r, key, R=R, nodes=nodes, sec=sec, s=s):
             f = resultants(r, R, nodes)
-            return section_stresses(f[:, 5], np.hypot(f[:, 3], f[:, 4]), f[:, 2], sec.outer_diameter,
+            return section_stresses(f[:, 5], _bending(f), f[:, 2], sec.outer_diameter,
                                     sec.inner_diameter, s.torsion_factor, s.bending_factor)[key]
         base = f"section/{s.name}"
         out[f"{base}/torque"] = ChannelSpec("N*m", lambda r, f=resultants: f(r)[:, 5],
                                             "internal torque M_z the shaft beyond the cut exerts on the part before it")
-        out[f"{base}/bending_moment"] = ChannelSpec("N*m", lambda r, f=resultants: np.hypot(f(r)[:, 3], f(r)[:, 4]),
+        out[f"{base}/bending_moment"] = ChannelSpec("N*m", lambda r, f=resultants: _bending(f(r)),
                                                     "internal bending moment |(M_x, M_y)| at the cut")
         out[f"{base}/axial_force"] = ChannelSpec("N", lambda r, f=resultants: f(r)[:, 2], "internal axial force")
         for key, what in (("shear_stress", "nominal torsional shear stress at the outer fibre (K_t,τ included)"),

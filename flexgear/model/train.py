@@ -89,13 +89,11 @@ def unloaded_pairs(case) -> dict[str, str]:
                 dist[other] = dist[s] + 1
                 parent[other] = (s, mesh)
                 queue.append(other)
-    sinks = [x.shaft for x in (getattr(man, "load", None), getattr(man, "vehicle", None)) if x is not None]
     on_path = set()
-    for sink in sinks:
-        s = sink
-        while s in parent:
-            s, mesh = parent[s]
-            on_path.add(mesh)
+    s = man.output_shaft  # the load's or the vehicle's shaft (None: neither)
+    while s in parent:
+        s, mesh = parent[s]
+        on_path.add(mesh)
     for m in gb.meshes:
         if m.name in out or m.name in on_path:
             continue

@@ -36,14 +36,13 @@ import numpy as np
 import pandas as pd
 
 from flexgear.atomic import staged
+from flexgear.study.point import METRICS as POINT_METRICS
+from flexgear.study.table import RESERVED
 
 DPI = 110
 COMPLETED = "completed"
 #: Metric columns of the study table (SI units, the suffix names the unit).
-METRICS = ("impacts_per_s", "mean_impulse_Ns", "max_impulse_Ns", "peak_impact_force_N",
-           "rms_normal_force_N", "contact_fraction", "rattle_index_Nm")
-#: Columns of the study table that are not study axes.
-RESERVED = ("point", "key", "status", "wall_s", "solve_s", "model", "mesh", "gear") + METRICS
+METRICS = tuple(POINT_METRICS)
 #: Column-name suffix → unit, longest suffix first.
 UNITS = (("_rad_s2", "rad/s²"), ("_rad_s", "rad/s"), ("_per_s", "1/s"), ("_rpm", "rpm"),
          ("_Nm", "N·m"), ("_Ns", "N·s"), ("_mm", "mm"), ("_um", "µm"), ("_Hz", "Hz"),

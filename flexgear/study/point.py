@@ -2,9 +2,9 @@
 
 :func:`run_point` is what a Dask worker runs. It takes the point as data (the
 changed case data, the model, the times: no file and no flexgear object travel),
-and returns a JSON-ready summary: status, times and one metrics row per rattling
-pair (:func:`flexgear.model.train.rattling_pairs`: every loose gear not engaged at
-t = 0). A run that diverges or is interrupted still reports its metrics over the
+and returns a JSON-ready summary: status, times and one metrics row per unloaded
+pair (:func:`flexgear.model.train.unloaded_pairs`: every loose gear not engaged at
+t = 0, and the pairs of fixed gears off the power path). A run that diverges or is interrupted still reports its metrics over the
 samples it computed after the settle time (``status`` says so); a point that
 cannot be built or reduced reports ``error: <type>: <message>``.
 """
@@ -31,7 +31,7 @@ METRICS = {
 
 
 def metrics_rows(case, result, settle_time: float) -> list[dict]:
-    """One dict per rattling pair: ``mesh``, ``gear`` and the :data:`METRICS`
+    """One dict per unloaded pair: ``mesh``, ``gear`` and the :data:`METRICS`
     columns over the samples of ``result`` at t ≥ ``settle_time`` [s] (NaN when
     fewer than two samples are left, e.g. a run that diverged before it)."""
     from flexgear.analysis.rattle_metrics import rattle_stats

@@ -245,8 +245,8 @@ def loads_study(text: str, source: str | Path = "<study>") -> Study:
     dup = {n for n in names if names.count(n) > 1}
     if dup:
         raise StudyError(source, "axis", f"axis names must differ: {', '.join(sorted(dup))} twice")
-    reserved = {"point", "key", "status", "wall_s", "solve_s", "model", "mesh", "gear", "error"}
-    bad = reserved & set(names)
+    from flexgear.study.table import RESERVED
+    bad = set(RESERVED) & set(names)
     if bad:
         raise StudyError(source, "axis", f"{', '.join(sorted(bad))} names a table column; choose another axis name")
     zips = _zips(source, st.get("zip", []), {a.name: a for a in axes})
@@ -397,7 +397,7 @@ def _zips(source, raw, axes: dict) -> tuple[tuple[str, ...], ...]:
             raise StudyError(source, "study.zip", f"a zip group needs two axes or more, got {g!r}")
         lengths = {len(axes[n]) for n in g}
         if len(lengths) != 1:
-            raise StudyError(source, "study.zip", f"zipped axes need equal lengths: "
+            raise StudyError(source, "study.zip", "zipped axes need equal lengths: "
                                                   + ", ".join(f"{n} has {len(axes[n])}" for n in g))
         # keep the axes' file order inside the group
         out.append(tuple(n for n in axes if n in g))

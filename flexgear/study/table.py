@@ -17,9 +17,11 @@ from pathlib import Path
 from flexgear.atomic import staged
 from flexgear.study.point import METRICS
 
-__all__ = ["study_table", "write_table", "COLUMNS_AFTER_AXES"]
+__all__ = ["study_table", "write_table", "COLUMNS_AFTER_AXES", "RESERVED"]
 
 COLUMNS_AFTER_AXES = ("mesh", "gear", *METRICS, "status", "wall_s", "solve_s")
+#: The table's columns that are not study axes (an axis may not take one of these names).
+RESERVED = ("point", "key", "model", *COLUMNS_AFTER_AXES)
 
 
 def study_table(study, points, summaries: dict):

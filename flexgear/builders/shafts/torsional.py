@@ -57,7 +57,7 @@ class TorsionalShafts:
     def _condensed(self, case: Case, shaft: Shaft, stations: list[float]) -> list[float]:
         """``stations`` after merging every segment stiffer than ``rigid_above_hz``
         (module docstring)."""
-        attached = _attachment_positions(case, shaft)
+        attached = self._segmented.attached_stations(case, shaft)  # where gears, discs, engine, load sit
         skip: set[tuple[float, float]] = set()
         while len(stations) > 1:
             J = np.array([lump.polar_inertia for lump in self.lumps(case, shaft, stations)])
@@ -93,14 +93,3 @@ class TorsionalShafts:
         maps = {name: np.zeros((6, len(stations))) for name in full.bearing_maps}
         return ShaftStiffness(0.5 * (K + K.T), 0.5 * (D + D.T), maps)
 
-
-def _attachment_positions(case: Case, shaft: Shaft) -> list[float]:
-    """z [m] of what the assembly attaches to the station nearest it: gears (fixed
-    and loose), discs, the engine at the front end, the load or vehicle at the rear."""
-    gb, man = case.gearbox, case.manoeuvre
-    zs = [g.z_position for g in gb.gears_on(shaft.name)] + [d.z_position for d in gb.discs_on(shaft.name)]
-    if man.engine is not None and man.engine.shaft == shaft.name:
-        zs.append(shaft.start)
-    if man.output_shaft == shaft.name:
-        zs.append(shaft.end)
-    return zs
