@@ -10,8 +10,9 @@
     flexgear plot-layout CASE [--out FILE.png]
     flexgear bench CASE [--models torsional,rigid,equivalent,modal] [--reference modal] [--out DIR] [--end-time T] [--jobs N]
     flexgear sweep STUDY [--out DIR] [--workers N] [--scheduler ADDRESS] [--resume] [--keep-results] [--quiet]
-    flexgear fatigue RESULT --section S --ultimate-MPa X [--stress von_mises|shear] [--settle T] [--survival P]
-                     [--log10-std S] [--mean-correction goodman|gerber|none] [--vehicle-speed-kmh V] [--json]
+    flexgear fatigue RESULT --section S [--ultimate-MPa X] [--stress von_mises|shear] [--settle T] [--survival P]
+                     [--log10-std S] [--mean-correction goodman|gerber|none] [--below-knee none|haibach|basquin]
+                     [--vehicle-speed-kmh V] [--json]
 
 ``sweep`` runs a parameter study (docs/study-format.md) on dask.distributed: every
 point is resolved and validated first (exit 2 naming axis, value and field), then
@@ -472,16 +473,20 @@ def cmd_fatigue(args) -> int:
     except (OSError, ValueError, KeyError) as exc:
         raise OutputError(f"cannot read the result {folder}: {exc}") from None
     src = str(folder)
-    if not (args.ultimate_MPa > 0):
+    if args.ultimate_MPa is not None and not (args.ultimate_MPa > 0):
         raise CaseError(src, "--ultimate-MPa", f"the tensile strength must be > 0 MPa, got {args.ultimate_MPa}")
     if not (0.0 < args.survival < 1.0):
         raise CaseError(src, "--survival", f"must be a probability strictly between 0 and 1, got {args.survival}")
     try:
-        life = section_life(result, args.section, args.ultimate_MPa * 1e6, stress=args.stress, settle=args.settle,
-                            survival=args.survival, mean_correction=args.mean_correction, log10_std=args.log10_std,
+        life = section_life(result, args.section, None if args.ultimate_MPa is None else args.ultimate_MPa * 1e6,
+                            stress=args.stress, settle=args.settle, survival=args.survival,
+                            mean_correction=args.mean_correction, log10_std=args.log10_std,
+                            below_knee=args.below_knee,
                             vehicle_speed=None if args.vehicle_speed_kmh is None else args.vehicle_speed_kmh / 3.6)
     except KeyError as exc:
         raise CaseError(src, "--section", str(exc.args[0])) from None
+    except ValueError as exc:
+        raise CaseError(src, "--ultimate-MPa", str(exc)) from None
     data = life.as_dict()
     target = (folder if folder.is_dir() else folder.parent) / f"fatigue_{args.section}.json"
     with staged(target) as (tmp,):
@@ -489,22 +494,35 @@ def cmd_fatigue(args) -> int:
     if args.json:
         print(json.dumps(data, indent=2, default=float))
         return 0
+    _print_life(life)
+    print(f"written: {target.resolve()}")
+    return 0
+
+
+def _print_life(life) -> None:
+    """The ``flexgear fatigue`` table of a :class:`~flexgear.analysis.section_fatigue.SectionLife`."""
     t0, t1 = life.window
     print(f"{life.channel}: {life.cycles:.1f} cycles in {t1 - t0:.4g} s (t = {t0:.4g} … {t1:.4g} s), "
           f"largest amplitude {life.max_amplitude / 1e6:.4g} MPa")
     c = life.curve
+    below = {"none": "no damage", "haibach": f"Haibach slope {c.k2:.3g}" if c.k2 else "",
+             "basquin": "Basquin line continued"}[life.below_knee]
     print(f"  S-N: N = {c.n_ref:.3g} (S / {c.s_ref / 1e6:.4g} MPa)^-{c.k:.3g}, endurance {c.endurance / 1e6:.4g} MPa"
-          f" (estimate from S_ut = {args.ultimate_MPa:g} MPa), survival {life.survival:g}, "
+          f" (estimate from S_ut = {life.ultimate / 1e6:g} MPa), below it {below}; survival {life.survival:g}, "
           f"mean correction {life.mean_correction}")
     print("  amplitude bin [MPa]      cycles     damage share")
     for b in life.bins:
         print(f"  {b['lower_Pa'] / 1e6:9.4g} … {b['upper_Pa'] / 1e6:<9.4g} {b['cycles']:10.1f} {b['damage']:10.3g} "
               f"{100 * b['share']:5.1f} %")
+    if len(life.blocks) > 1:
+        print("  load block              t [s]          cycles     damage share")
+        for b in life.blocks:
+            print(f"  {b['block']:<20} {b['t0_s']:6.3g} … {b['t1_s']:<6.3g} {b['cycles']:10.1f} {b['damage']:10.3g} "
+                  f"{100 * b['share']:5.1f} %")
     km = f", {life.km:.4g} km" if life.km is not None else ""
-    print(f"  damage {life.damage:.4g} per window: life {life.life_hours:.4g} h{km} "
+    driven = f", {life.distance_m / 1000:.4g} km driven in the window" if life.distance_m is not None else ""
+    print(f"  damage {life.damage:.4g} per window{driven}: life {life.life_hours:.4g} h{km} "
           "(the window repeated without end)")
-    print(f"written: {target.resolve()}")
-    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -602,8 +620,9 @@ def build_parser() -> argparse.ArgumentParser:
                             "S-N curve, Miner damage (writes fatigue_<section>.json beside the result)")
     p.add_argument("result", help="a result folder (or its result.h5) with section channels (equivalent model)")
     p.add_argument("--section", required=True, help="the [[section]] name (default: none, required)")
-    p.add_argument("--ultimate-MPa", dest="ultimate_MPa", type=float, required=True,
-                   help="tensile strength of the shaft material [MPa], e.g. 1483 for 20Cr2Ni4A (default: none, required)")
+    p.add_argument("--ultimate-MPa", dest="ultimate_MPa", type=float,
+                   help="tensile strength of the shaft material [MPa], e.g. 1483 for 20Cr2Ni4A "
+                        "(default: the material's tensile_strength_MPa in the case)")
     p.add_argument("--stress", choices=("von_mises", "shear"), default="von_mises",
                    help="the stress channel counted")
     p.add_argument("--settle", type=float, default=0.0, help="count from this time [s] (default: 0 s, the whole run)")
@@ -612,8 +631,11 @@ def build_parser() -> argparse.ArgumentParser:
                    help="scatter of log10 N for the P-S-N curve (default: 0, no scatter)")
     p.add_argument("--mean-correction", dest="mean_correction", choices=("goodman", "gerber", "none"),
                    default="goodman", help="mean-stress correction")
+    p.add_argument("--below-knee", dest="below_knee", choices=("none", "haibach", "basquin"), default="none",
+                   help="the S-N curve below the endurance limit: no damage, Haibach's slope 2k-1, or Basquin's line")
     p.add_argument("--vehicle-speed-kmh", dest="vehicle_speed_kmh", type=float,
-                   help="also give the life in km at this speed (default: hours only)")
+                   help="also give the life in km at this mean speed (default: the distance driven, from the case's "
+                        "[vehicle] wheel_radius_mm, else hours only)")
     p.add_argument("--json", action="store_true", help="print JSON (default: a table)")
     p.set_defaults(func=cmd_fatigue)
     return parser

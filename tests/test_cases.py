@@ -22,6 +22,7 @@ from flexgear import cli
 from flexgear.builders.registry import BUILDERS, get_builder
 from flexgear.model.case import load_case
 from flexgear.results.result import load_result
+from flexgear.study.fatigue import SECTION_MODELS
 
 CASES_DIR = Path(__file__).resolve().parents[1] / "cases"
 CASE_FILES = sorted(p for p in CASES_DIR.glob("*.toml") if not p.name.endswith("_study.toml"))  # studies: tests/study
@@ -106,6 +107,11 @@ def test_every_model_gives_the_same_channel_names(runs, path):
     first = names[MODELS[0]]
     assert len(MODELS) >= 2
     for model in MODELS[1:]:
+        if model not in SECTION_MODELS:
+            # section stresses come from the shaft's elastic forces (builders/sections.py):
+            # the rigid and torsional models write none
+            assert not {n for n in names[model] if n.startswith("section/")}
+            names[model] |= {n for n in first if n.startswith("section/")}
         if model == "torsional":
             # builders/torsional.py: bearing channels only where the shaft is statically
             # determinate (two bearings, no tilt stiffness); every other channel the same

@@ -128,17 +128,27 @@ class Cycles:
         Mean stress (σ_max + σ_min)/2 of each cycle [Pa].
     count : numpy.ndarray
         1.0 for a full cycle, 0.5 for a half cycle [cycles].
+    start : numpy.ndarray or None
+        Index of the sample where each cycle begins (None: not known), to assign
+        the cycles of a history to its load blocks.
     """
 
     range_: np.ndarray
     mean: np.ndarray
     count: np.ndarray
+    start: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         for name in ("range_", "mean", "count"):
             object.__setattr__(self, name, _frozen_array(getattr(self, name)))
         if not (self.range_.shape == self.mean.shape == self.count.shape):
             raise ValueError("range_, mean and count must have the same length")
+        if self.start is not None:
+            start = np.asarray(self.start, dtype=np.int64).reshape(-1)
+            start.setflags(write=False)
+            object.__setattr__(self, "start", start)
+            if start.shape != self.count.shape:
+                raise ValueError("start must have one index per cycle")
         if np.any(self.range_ < 0) or np.any(self.count < 0):
             raise ValueError("ranges and counts must be non-negative")
 
@@ -171,7 +181,7 @@ def rainflow_cycles(stress) -> Cycles:
     Returns
     -------
     Cycles
-        Ranges [Pa], means [Pa] and counts [cycles]; zero-range half cycles (the
+        Ranges [Pa], means [Pa], counts [cycles] and start indices; zero-range half cycles (the
         package reports one for a constant history) are dropped, so the result is
         empty for fewer than two samples or a constant history.
 
@@ -184,10 +194,10 @@ def rainflow_cycles(stress) -> Cycles:
     values = np.asarray(stress, dtype=float).reshape(-1)
     if not np.all(np.isfinite(values)):
         raise ValueError("the stress history must be finite")
-    rows = [(rng, mean, count) for rng, mean, count, _i, _j in rainflow.extract_cycles(values.tolist())]
-    table = np.array(rows, dtype=float).reshape(-1, 3)
+    rows = [(rng, mean, count, i) for rng, mean, count, i, _j in rainflow.extract_cycles(values.tolist())]
+    table = np.array(rows, dtype=float).reshape(-1, 4)
     table = table[table[:, 0] > 0.0]  # zero-range "cycles" (a constant history) do no damage
-    return Cycles(range_=table[:, 0], mean=table[:, 1], count=table[:, 2])
+    return Cycles(range_=table[:, 0], mean=table[:, 1], count=table[:, 2], start=table[:, 3].astype(np.int64))
 
 
 # ----------------------------------------------------------- mean-stress correction

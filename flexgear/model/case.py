@@ -84,6 +84,7 @@ _UNITS: dict[str, tuple[float, str]] = {
     "_mm": (1e-3, "mm"),
     "_deg": (math.pi / 180.0, "°"),
     "_GPa": (1e9, "GPa"),
+    "_MPa": (1e6, "MPa"),
     "_kg_m3": (1.0, "kg/m³"),
     "_kg": (1.0, "kg"),
     "_kg_m2": (1.0, "kg·m²"),
@@ -123,6 +124,7 @@ PLAUSIBLE: dict[tuple[str, str], tuple[float, float]] = {
     ("material", "youngs_modulus_GPa"): (0.1, 1000.0),
     ("material", "poisson_ratio"): (0.0, 0.49),
     ("material", "density_kg_m3"): (100.0, 30000.0),
+    ("material", "tensile_strength_MPa"): (10.0, 5000.0),
     ("shaft", "position_mm"): (-1e4, 1e4),
     ("shaft", "start_mm"): (-1e4, 1e4),
     ("shaft", "damping_beta_s"): (0.0, 1e-2),
@@ -198,6 +200,7 @@ PLAUSIBLE: dict[tuple[str, str], tuple[float, float]] = {
     ("vehicle", "rolling_torque_Nm"): (0.0, 1e5),
     ("vehicle", "smoothing_speed_rad_s"): (1e-4, 1e3),
     ("vehicle", "viscous_Nm_s_per_rad"): (0.0, 1e4),
+    ("vehicle", "wheel_radius_mm"): (50.0, 2000.0),
     ("drag", "constant_Nm"): (0.0, 1e4),
     ("drag", "smoothing_speed_rad_s"): (1e-4, 1e3),
     ("drag", "viscous_Nm_s_per_rad"): (0.0, 1e3),
@@ -227,7 +230,7 @@ def plausible_text(kind: str, key: str) -> str:
 # not listed is rejected before any value is read, so a typo never goes unnoticed.
 _SCHEMA: dict[str, tuple[str, ...]] = {
     "case": ("name", "description"),
-    "material": ("name", "youngs_modulus_GPa", "poisson_ratio", "density_kg_m3"),
+    "material": ("name", "youngs_modulus_GPa", "poisson_ratio", "density_kg_m3", "tensile_strength_MPa"),
     "shaft": ("name", "position_mm", "start_mm", "material", "sections", "extra_stations_mm",
               "damping_beta_s", "max_segment_length_mm"),
     "shaft_section": ("length_mm", "outer_d_mm", "inner_d_mm"),
@@ -253,7 +256,7 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "clutch": ("capacity_Nm", "slip_speed_rad_s", "disc_inertia_kg_m2", "damper_stiffness_Nm_per_rad",
                "damper_damping_Nm_s_per_rad", "open_time_s", "hold_time_s", "close_time_s"),
     "vehicle": ("shaft", "inertia_kg_m2", "driveshaft_stiffness_Nm_per_rad", "driveshaft_damping_Nm_s_per_rad",
-                "rolling_torque_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad"),
+                "rolling_torque_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad", "wheel_radius_mm"),
     "drag": ("gear", "constant_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad", "reference"),
     "shift": ("time_s", "engaged"),
     "solver": ("end_time_s", "step_size_s", "output_period_s", "integrator", "spectral_radius",
@@ -707,6 +710,8 @@ class _Loader:
             youngs_modulus=t.number("youngs_modulus_GPa", check=_gt(0), what="Young's modulus [GPa]"),
             poisson_ratio=t.number("poisson_ratio", check=_within(-1, 0.5, True, True), what="Poisson ratio [-]"),
             density=t.number("density_kg_m3", check=_gt(0), what="density [kg/m³]"),
+            tensile_strength=t.number("tensile_strength_MPa", None, check=_gt(0),
+                                      what="ultimate tensile strength [MPa]"),
         )
         return m
 
@@ -1185,6 +1190,7 @@ class _Loader:
             rolling_torque=t.number("rolling_torque_Nm", d.rolling_torque, check=_ge(0)),
             smoothing_speed=t.number("smoothing_speed_rad_s", d.smoothing_speed, check=_gt(0)),
             viscous=t.number("viscous_Nm_s_per_rad", d.viscous, check=_ge(0)),
+            wheel_radius=t.number("wheel_radius_mm", None, check=_gt(0), what="rolling radius of the wheels [mm]"),
         )
 
     # -------------------------------------------------------------- [load]

@@ -19,12 +19,15 @@ from flexgear.physics.gear_geometry import GearGeometry
 
 @dataclass(frozen=True)
 class Material:
-    """Linear-elastic isotropic material. E [Pa], nu [-], rho [kg/m³]."""
+    """Linear-elastic isotropic material. E [Pa], nu [-], rho [kg/m³]; optionally the
+    ultimate tensile strength S_ut [Pa], from which ``flexgear fatigue`` estimates an
+    S-N curve (analysis/section_fatigue.py)."""
 
     name: str
     youngs_modulus: float
     poisson_ratio: float
     density: float
+    tensile_strength: float | None = None
 
     @property
     def shear_modulus(self) -> float:

@@ -72,7 +72,8 @@ class Vehicle:
 
     inertia [kg·m²], driveshaft_stiffness [N·m/rad], driveshaft_damping
     [N·m·s/rad], rolling_torque T0 [N·m], smoothing_speed ω_s [rad/s], viscous c_v
-    [N·m·s/rad].
+    [N·m·s/rad]; wheel_radius [m] (optional: the vehicle's road speed, e.g. for a
+    fatigue life in km).
     """
 
     shaft: str
@@ -82,6 +83,7 @@ class Vehicle:
     rolling_torque: float = 0.0
     smoothing_speed: float = 0.5
     viscous: float = 0.0
+    wheel_radius: float | None = None
 
 
 @dataclass(frozen=True)

@@ -69,7 +69,7 @@ def _done(out: Path, point: Point) -> dict | None:
 def _payload(study: Study, point: Point, keep_result: bool) -> dict:
     return {"case_data": point.case_data, "source": f"{study.source} [point {point.index}]",
             "model": point.model, "end_time": study.end_time, "settle_time": study.settle_time,
-            "keep_result": keep_result}
+            "keep_result": keep_result, "fatigue": study.fatigue}
 
 
 def _store(out: Path, study: Study, point: Point, outcome: dict) -> dict:
@@ -157,6 +157,10 @@ def sweep(study: Study, out: str | os.PathLike, workers: int | None = None, sche
         if roles.get("x"):
             figures = impulse_figures(table, roles, out, metric=roles.get("metric", "mean_impulse_Ns")) \
                 + rattle_index_heatmaps(table, roles, out)
+        if study.fatigue is not None:
+            from flexgear.study.fatigue import life_figure
+            life = life_figure(table, out, study=study.name)
+            figures += [life] if life is not None else []
         write_report(table, meta, out, figures)
     return table
 
@@ -257,6 +261,7 @@ def _meta(study: Study, points, summaries, wall: float, ran: int) -> dict:
             "base_case": str(study.base_case), "models": list(study.models), "end_time_s": study.end_time,
             "settle_time_s": study.settle_time, "axes": study.axis_names(),
             "axis_values": {a.name: list(a.labels) for a in study.axes}, "report": study.report,
+            "fatigue": study.fatigue,
             "points": len(points), "done": len(summaries), "ran": ran,
             "failed": sum(1 for s in summaries.values() if s.get("status") != "completed"),
             "wall_s": wall, "sum_point_wall_s": float(sum(walls))}

@@ -59,13 +59,15 @@ def run_point(payload: dict) -> dict:
     ----------
     payload : ``case_data`` (parsed case TOML), ``source`` (name for messages),
         ``model``, ``end_time`` [s] or None (the case's), ``settle_time`` [s],
-        ``keep_result`` (return the :class:`~flexgear.results.result.Result` too)
+        ``keep_result`` (return the :class:`~flexgear.results.result.Result` too),
+        ``fatigue`` (the study's ``[fatigue]`` table, or None)
 
     Returns
     -------
     dict
         ``status``, ``error`` (None when completed), ``wall_s`` (build + solve +
-        metrics, on the worker), ``solve_s``, ``rows`` (:func:`metrics_rows`) and,
+        metrics, on the worker), ``solve_s``, ``rows`` (:func:`metrics_rows`),
+        with ``fatigue`` its columns (:func:`flexgear.study.fatigue.fatigue_metrics`) and,
         with ``keep_result``, ``result``
     """
     t0 = time.perf_counter()
@@ -90,6 +92,9 @@ def run_point(payload: dict) -> dict:
         out["solve_s"] = time.perf_counter() - t1
         if result is not None:
             out["rows"] = metrics_rows(case, result, payload.get("settle_time", 0.0))
+            if payload.get("fatigue") is not None:
+                from flexgear.study.fatigue import fatigue_metrics
+                out["fatigue"] = fatigue_metrics(case, result, payload.get("settle_time", 0.0), payload["fatigue"])
             if payload.get("keep_result"):
                 out["result"] = result
     except Exception as exc:  # a point never takes the study down: record it

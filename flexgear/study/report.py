@@ -467,6 +467,8 @@ def _figure_rows(figures: list, out_dir: Path, roles: dict) -> list[str]:
             what = f"per unloaded gear, the metric against {axis_label(roles['x'])}{per}"
         elif path.stem.startswith("rattle_index"):
             what = f"rattle index heat map, unloaded gear × {axis_label(roles['x'])}"
+        elif path.stem == "life_vs_bore_ratio":
+            what = "fatigue life of the section and shaft mass against d/D, at fixed D and at fixed d"
         else:
             what = path.stem
         rows.append(f"| [{path.name}]({link}) | {_cell(what)} |")
@@ -525,7 +527,14 @@ def write_report(df: pd.DataFrame, meta: dict, out_dir: str | Path, figures: lis
     """
     from flexgear.bench.compare import RATTLE_DEFINITIONS
     out_dir = Path(out_dir)
-    roles = resolve_roles(df, meta.get("report"), meta.get("axes"))
+    fatigue = meta.get("fatigue")
+    try:
+        roles = resolve_roles(df, meta.get("report"), meta.get("axes"))
+    except ValueError:
+        if not fatigue:
+            raise
+        axes = list(meta.get("axes") or [])  # a fatigue study over named variants: no rattle figures
+        roles = {"x": None, "lines": None, "panels": [], "others": axes, "axes": axes}
     settle = meta.get("settle_time_s")
     lines = [f"# {meta.get('name', 'study')}: parameter study", ""]
     if meta.get("description"):
@@ -536,14 +545,27 @@ def write_report(df: pd.DataFrame, meta: dict, out_dir: str | Path, figures: lis
                   "Statistics use the completed points only. **Impulse per second** = impacts/s × mean impulse "
                   "[N·s/s]; the rattle index as defined in flexgear.analysis.rattle_metrics.", "",
               RATTLE_DEFINITIONS, ""]
-    lines += ["## Findings", ""] + [f"- {f}" for f in findings(df, roles)]
-    lines += ["", "## Against the paper", "",
-              f"Conclusions of \"{PAPER}\" (AVL EXCITE study), checked against the numbers above "
-              f"(verdicts computed by flexgear.study.report.paper_comparison).", "",
-              "| claim | verdict | evidence |", "| --- | --- | --- |"]
-    lines += [f"| {_cell(c)} | **{v}** | {_cell(e)} |" for c, v, e in paper_comparison(df, roles)]
+    if fatigue:
+        from flexgear.study.fatigue import report_rows
+        lines += [f"## Fatigue life of section {fatigue['section']}", "",
+                  f"Rainflow count of its {fatigue['stress']} stress after the settle time, "
+                  f"{fatigue['mean_correction']} mean-stress correction, Shigley's S-N estimate from the tensile "
+                  f"strength (below the knee: {fatigue['below_knee']}), survival {fatigue['survival']:g}, Miner's "
+                  "rule; the run repeated without end (flexgear.analysis.section_fatigue).", ""]
+        lines += report_rows(df) + [""]
+    if roles["x"] is not None:
+        lines += ["## Findings", ""] + [f"- {f}" for f in findings(df, roles)]
+        lines += ["", "## Against the paper", "",
+                  f"Conclusions of \"{PAPER}\" (AVL EXCITE study), checked against the numbers above "
+                  f"(verdicts computed by flexgear.study.report.paper_comparison).", "",
+                  "| claim | verdict | evidence |", "| --- | --- | --- |"]
+        lines += [f"| {_cell(c)} | **{v}** | {_cell(e)} |" for c, v, e in paper_comparison(df, roles)]
+    else:
+        lines += ["The study has no numeric axis: no rattle findings or figures (the table holds each point's "
+                  "rattle metrics)."]
     lines += ["", "## Figures", ""] + _figure_rows(figures, out_dir, roles)
-    lines += ["", "## Per-gear means", ""] + _means_rows(df, roles)
+    if roles["x"] is not None:
+        lines += ["", "## Per-gear means", ""] + _means_rows(df, roles)
     lines += ["", "## Failed points", ""] + _failed_rows(df, roles)
     path = out_dir / "report.md"
     with staged(path) as (tmp,):

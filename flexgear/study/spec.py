@@ -49,7 +49,7 @@ __all__ = ["StudyError", "Axis", "Point", "Study", "load_study", "loads_study"]
 _STUDY_KEYS = ("name", "description", "case", "models", "end_time_s", "settle_time_s", "zip")
 _AXIS_KEYS = ("name", "field", "values", "variants", "engaged", "labels")
 _REPORT_KEYS = ("x", "lines", "panels", "metric")
-_TOP = ("study", "set", "axis", "report")
+_TOP = ("study", "set", "axis", "report", "fatigue")
 #: The rattle metric the figures draw by default (study.table columns).
 DEFAULT_METRIC = "mean_impulse_Ns"
 
@@ -104,6 +104,7 @@ class Study:
     axes: tuple[Axis, ...] = ()
     zip_groups: tuple[tuple[str, ...], ...] = ()
     report: dict = field(default_factory=dict)
+    fatigue: dict | None = None   # the [fatigue] table with defaults (flexgear.study.fatigue)
 
     def axis_names(self) -> list[str]:
         return [a.name for a in self.axes]
@@ -155,9 +156,15 @@ class Study:
                 head = f"{culprit}, at the point {where}" if culprit else f"point {where}"
                 raise StudyError(self.source, head, f"{err.field}: {err.reason} (case {self.base_case})") from None
             self._check_times(case, where)
+            if self.fatigue is not None:
+                from flexgear.study.fatigue import check_point
+
+                def fail(f, reason, where=where):
+                    raise StudyError(self.source, f, f"{reason} (point {where})")
+                check_point(case, self.fatigue, self.models, fail)
             for model in self.models:
                 self._check_model(case, model, where)
-                key = _point_key(data, model, self.end_time, self.settle_time, __version__)
+                key = _point_key(data, model, self.end_time, self.settle_time, __version__, self.fatigue)
                 points.append(Point(index=len(points), labels=dict(labels), model=model, case_data=data,
                                     case=case, key=key))
         return points
@@ -245,15 +252,24 @@ def loads_study(text: str, source: str | Path = "<study>") -> Study:
     dup = {n for n in names if names.count(n) > 1}
     if dup:
         raise StudyError(source, "axis", f"axis names must differ: {', '.join(sorted(dup))} twice")
-    from flexgear.study.table import RESERVED
-    bad = set(RESERVED) & set(names)
+    fatigue = None
+    if "fatigue" in data:
+        from flexgear.study.fatigue import FATIGUE_KEYS, check_fatigue
+
+        def fail(f, reason):
+            raise StudyError(source, f, reason)
+        if isinstance(data["fatigue"], dict):
+            _known(source, "fatigue", data["fatigue"], FATIGUE_KEYS)
+        fatigue = check_fatigue(data["fatigue"], fail)
+    from flexgear.study.table import FATIGUE_COLUMNS, RESERVED
+    bad = (set(RESERVED) | (set(FATIGUE_COLUMNS) if fatigue is not None else set())) & set(names)
     if bad:
         raise StudyError(source, "axis", f"{', '.join(sorted(bad))} names a table column; choose another axis name")
     zips = _zips(source, st.get("zip", []), {a.name: a for a in axes})
     report = _report(source, data.get("report", {}), axes)
     return Study(name=name, description=_string(source, "study.description", st.get("description", "")),
                  source=source, base_case=base_case, base_data=base_data, models=models, end_time=end,
-                 settle_time=settle, fixed=fixed, axes=axes, zip_groups=zips, report=report)
+                 settle_time=settle, fixed=fixed, axes=axes, zip_groups=zips, report=report, fatigue=fatigue)
 
 
 def _known(source, where: str, table: dict, allowed) -> None:
@@ -440,7 +456,10 @@ def _show(value) -> str:
     return value if isinstance(value, str) else json.dumps(value)
 
 
-def _point_key(data: dict, model: str, end_time, settle_time: float, version: str) -> str:
-    blob = json.dumps({"case": data, "model": model, "end_time_s": end_time, "settle_time_s": settle_time,
-                       "flexgear": version}, sort_keys=True, default=str)
+def _point_key(data: dict, model: str, end_time, settle_time: float, version: str,
+               fatigue: dict | None = None) -> str:
+    what = {"case": data, "model": model, "end_time_s": end_time, "settle_time_s": settle_time, "flexgear": version}
+    if fatigue is not None:  # a changed [fatigue] reruns the points; a study without one keeps its keys
+        what["fatigue"] = fatigue
+    blob = json.dumps(what, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]
