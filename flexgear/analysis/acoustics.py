@@ -8,9 +8,10 @@ The inputs are normal velocities v_n,i(t) of surface points with areas A_i
     the area-weighted spatial RMS of the normal velocity and the equivalent radiated
     power at every sample (the channels ``housing/surface_velocity_rms`` [m/s] and
     ``housing/erp`` [W]);
-:func:`power_spectrum`, :func:`surface_spectrum`
+:func:`power_spectrum`, :func:`surface_spectrum`, :func:`erp_spectrum`
     one-sided power spectra whose bins add up to the mean square (Parseval), of a
-    signal and of the surface (area-weighted mean over the points);
+    signal, of the surface's normal velocity (area-weighted mean over the points)
+    and of its ERP;
 :func:`third_octave_bands`, :func:`band_levels`, :func:`velocity_band_levels`, :func:`erp_band_levels`
     IEC 61260-1 base-10 one-third-octave bands and the band levels of a spectrum,
     with the overall (energetic sum) level;
@@ -21,8 +22,8 @@ Equivalent radiated power
 -------------------------
 The sound power of a surface S vibrating with normal velocity v_n is
 P = ρ c σ ∫_S ⟨v_n²⟩ dA with σ the radiation efficiency (Cremer, Heckl & Petersson,
-"Structure-Borne Sound", 3rd ed., Springer, 2005, §7.1). The ERP sets σ = 1, every
-surface element radiating as a piece of a plane wave of impedance ρc:
+"Structure-Borne Sound", 3rd ed., Springer, 2005, on sound radiation). The ERP sets
+σ = 1, every surface element radiating as a piece of a plane wave of impedance ρc:
 
     ERP(t) = ρ c Σ_i A_i v_n,i(t)²
 
@@ -60,9 +61,10 @@ power in bin k = 0 … N//2 is
 (Heinzel, Rüdiger & Schilling, "Spectrum and spectral density estimation by the
 Discrete Fourier transform (DFT), including a comprehensive list of window
 functions and some new flat-top windows", Max-Planck-Institut für
-Gravitationsphysik, 2002, §9: P_k is the PSD times the bin width f_s/N), so that by
-Parseval's relation for the DFT, Σ_n |y_n|² = (1/N) Σ_k |X_k|² (Oppenheim &
-Schafer, "Discrete-Time Signal Processing", 3rd ed., 2010, §8.6)::
+Gravitationsphysik, 2002, on scaling: P_k is the PSD times the bin width f_s/N),
+so that by Parseval's relation for the DFT, Σ_n |y_n|² = (1/N) Σ_k |X_k|²
+(Oppenheim & Schafer, "Discrete-Time Signal Processing", 3rd ed., 2010, properties
+of the DFT)::
 
     Σ_k P_k = Σ_n (w_n y_n)² / Σ_n w_n²
 
@@ -141,6 +143,7 @@ __all__ = [
     "energetic_sum",
     "erp",
     "erp_band_levels",
+    "erp_spectrum",
     "erp_level",
     "nominal_frequency",
     "power_spectrum",
@@ -208,7 +211,7 @@ def surface_velocity_rms(v_n, areas) -> np.ndarray:
     """Area-weighted spatial RMS of the normal velocity at every sample [m/s].
 
     v_rms(t) = √( Σ_i A_i v_n,i(t)² / Σ_i A_i ), the surface-averaged mean square
-    ⟨v_n²⟩ of Cremer, Heckl & Petersson (2005, §7.1) over the points.
+    ⟨v_n²⟩ of Cremer, Heckl & Petersson (2005) over the points.
 
     Parameters
     ----------
@@ -450,7 +453,10 @@ def power_spectrum(t, y, window: str = "rectangular", t0: float | None = None,
     t : sample times [s], uniform within 0.1 %
     y : (samples,) or (samples, points) samples
     window : as :func:`flexgear.analysis.spectrum.amplitude_spectrum`; default
-        ``"rectangular"`` (exact Parseval)
+        ``"rectangular"`` (exact Parseval). Its leakage falls off slowly: a strong
+        tone between bins puts up to 0.2 % of its power more than 100 bins away, which
+        can swamp a weak neighbouring band; ``"hann"`` keeps that below 1e-6, and
+        Parseval then holds in expectation
     t0, t1 : time window [s], inclusive
     detrend : ``"mean"`` (default), ``"linear"`` or None, before windowing
     unit : unit of ``power`` (the signal's unit squared), stored
@@ -508,6 +514,22 @@ def surface_spectrum(t, v_n, areas, window: str = "rectangular", t0: float | Non
         acc += a[start:start + step] @ _bin_powers(y[:, start:start + step], name, detrend)
     return PowerSpectrum(freq=np.fft.rfftfreq(n, dt), power=acc / a.sum(), df=1.0 / (n * dt), n=n,
                          window=name, unit="m2/s2")
+
+
+def erp_spectrum(t, v_n, areas, rho_c: float = RHO_C_AIR, **kw) -> PowerSpectrum:
+    """ERP spectrum ρ c Σ_i A_i P_k,i [W per bin] of a surface (unit "W").
+
+    P_k,i is the power spectrum of point i's normal velocity (:func:`surface_spectrum`,
+    whose ``kw`` — ``window``, ``t0``, ``t1``, ``detrend``, ``chunk`` — are passed
+    on); summed over the bins it is the time-mean ERP (rectangular window, no
+    detrending). Radiation efficiency 1 (module docstring).
+    """
+    if not (math.isfinite(rho_c) and rho_c > 0.0):
+        raise ValueError(f"rho_c must be a positive impedance [Pa·s/m], got {rho_c!r}")
+    spec = surface_spectrum(t, v_n, areas, **kw)
+    total_area = float(np.sum(np.asarray(areas, dtype=float)))
+    return PowerSpectrum(freq=spec.freq, power=rho_c * total_area * spec.power, df=spec.df, n=spec.n,
+                         window=spec.window, unit="W")
 
 
 # --------------------------------------------------------------------------- #
@@ -637,10 +659,4 @@ def erp_band_levels(t, v_n, areas, rho_c: float = RHO_C_AIR, w_ref: float = W_RE
     the time-mean ERP (rectangular window, no detrending; module docstring).
     Default W₀ = 1 pW (ISO 80000-8:2020). ``kw`` as :func:`velocity_band_levels`.
     """
-    if not (math.isfinite(rho_c) and rho_c > 0.0):
-        raise ValueError(f"rho_c must be a positive impedance [Pa·s/m], got {rho_c!r}")
-    spec = surface_spectrum(t, v_n, areas, **kw)
-    a = float(np.sum(areas))
-    erp_spec = PowerSpectrum(freq=spec.freq, power=rho_c * a * spec.power, df=spec.df, n=spec.n,
-                             window=spec.window, unit="W")
-    return band_levels(erp_spec, float(w_ref), bands, split)
+    return band_levels(erp_spectrum(t, v_n, areas, rho_c, **kw), float(w_ref), bands, split)

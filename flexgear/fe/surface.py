@@ -20,8 +20,8 @@ element lies behind it). For a hollow body the inner walls are boundary faces to
 leave them out with ``exclude``.
 
 Tri6 geometry (Zienkiewicz, Taylor & Zhu, "The Finite Element Method: Its Basis
-and Fundamentals", 7th ed., 2013, §6.5 (quadratic triangle) and §5.9 (surface
-integrals)): x(ξ, η) = Σ_a N_a(ξ, η) X_a with corner functions N = L(2L − 1) and
+and Fundamentals", 7th ed., 2013: the quadratic triangle, integration over element
+surfaces): x(ξ, η) = Σ_a N_a(ξ, η) X_a with corner functions N = L(2L − 1) and
 mid-side functions N = 4 L_a L_b (L0 = 1 − ξ − η, L1 = ξ, L2 = η); the area
 element is dA = |x_ξ × x_η| dξ dη and n dA = (x_ξ × x_η) dξ dη. The mid-side
 nodes of a curved boundary (gmsh puts them on the geometry) make the face curved;
@@ -31,7 +31,7 @@ Nodal area: the lumping
 -----------------------
 The consistent nodal area of node a is ∫ N_a dA (the nodal load of a unit
 pressure). On a flat Tri6 of area A it is 0 for the corners and A/3 for the
-mid-side nodes (Zienkiewicz, Taylor & Zhu 2013, §6.5), and the row sums of the
+mid-side nodes (Zienkiewicz, Taylor & Zhu 2013, quadratic triangle), and the row sums of the
 face's consistent "mass" matrix ∫ N_a N_b dA are the same numbers (Σ_b N_b = 1),
 so row-sum lumping gives the corners zero too. An ERP Σ A_p v_n,p² with those
 weights would ignore every corner node's velocity (a mode with its mid-side nodes
@@ -141,7 +141,7 @@ def tri6_shape(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
     Corners N_i = L_i (2 L_i − 1), mid-side nodes N = 4 L_a L_b for the edges
     (0,1), (1,2), (0,2), with L0 = 1 − ξ − η, L1 = ξ, L2 = η (Zienkiewicz, Taylor
-    & Zhu 2013, §6.5).
+    & Zhu 2013, quadratic triangle).
 
     Parameters
     ----------

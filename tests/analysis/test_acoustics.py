@@ -213,7 +213,9 @@ def test_erp_bands_of_three_tones():
     for a, amp, f in zip(areas, amps, freqs):
         k = list(bands.nominal).index(f)
         assert bl.power[k] == pytest.approx(ac.RHO_C_AIR * a * amp ** 2 / 2, rel=1e-12)
-    # Parseval: the bands hold the time-mean ERP
+    # Parseval: the spectrum and the bands hold the time-mean ERP
+    spec = ac.erp_spectrum(t, v_n, areas, detrend=None)
+    assert spec.unit == "W" and spec.total == pytest.approx(float(np.mean(ac.erp(v_n, areas))), rel=1e-12)
     assert np.sum(bl.power) == pytest.approx(float(np.mean(ac.erp(v_n, areas))), rel=1e-12)
     assert abs(bl.overall_level - ac.erp_level(np.mean(ac.erp(v_n, areas)))) < 1e-9
 
