@@ -13,13 +13,16 @@ Read top to bottom:
    6-DOF master is tied to the FE nodes of its physical interface: rigidly
    (RBE2: every node follows the master) or as a weighted average (RBE3: the
    master is the weighted least-squares rigid motion of the nodes, which stay
-   free to deform); :func:`rbe2_transformation` is the all-rigid special case;
+   free to deform); :func:`rbe2_transformation` is the all-rigid special case,
+   :func:`resultant_rows` the nodal forces' resultant about a point;
 2. :func:`craig_bampton` — the generic fixed-interface reduction of any
    (K, M) to given boundary DOFs (static constraint modes + normal modes);
 3. :class:`ModalBasis` — the reduced model of one shaft, with ``save`` /
    ``load`` (npz, checked against a key and a checksum),
-   :func:`cached_basis` (rebuild when stale or corrupt, atomic write) and
-   :func:`cache_file` (where a cache file goes when a directory is in the way);
+   :func:`cached_basis` (rebuild when stale or corrupt, atomic write),
+   :func:`cache_file` (where a cache file goes when a directory is in the way)
+   and :func:`load_arrays` / :func:`save_arrays` (other arrays derived from a
+   basis, checked the same way);
 4. :func:`reduce_with_interfaces` / :func:`reduce_with_rings` — the ties, then CB
    with the masters as boundary, for a 3D solid mesh (3 DOF/node) or a beam model
    (6 DOF/node, single-node "rings", see :func:`beam_rings`).
@@ -73,11 +76,14 @@ __all__ = [
     "cached_basis",
     "craig_bampton",
     "interface_transformation",
+    "load_arrays",
     "make_key",
     "rbe2_transformation",
     "rbe3_average",
     "reduce_with_interfaces",
     "reduce_with_rings",
+    "resultant_rows",
+    "save_arrays",
 ]
 
 _log = logging.getLogger(__name__)
@@ -201,6 +207,14 @@ def _rigid_rows(rel: np.ndarray) -> np.ndarray:
     R[1::3, 5], R[1::3, 3] = rx, -rz
     R[2::3, 3], R[2::3, 4] = ry, -rx
     return R
+
+
+def resultant_rows(rel: np.ndarray) -> np.ndarray:
+    """(6, 3k) map of the forces f_i on k points (interleaved x, y, z) at ``rel``
+    [m] from a point c to their resultant [F; M] = [Σ f_i; Σ rel_i × f_i] about c
+    [N, N·m]: the transpose of the rigid map of :func:`_rigid_rows`, by virtual
+    work (Σ f_i · (u_c + θ × rel_i) = F · u_c + M · θ)."""
+    return _rigid_rows(np.asarray(rel, dtype=float).reshape(-1, 3)).T
 
 
 def _check_spans_rigid_motion(R: np.ndarray, name: str, count: int, d: int) -> None:
@@ -1033,6 +1047,42 @@ def cached_basis(
         except OSError as exc:  # a cache that cannot be written costs time, not the result
             _log.warning("could not write basis cache %s (%s); continuing without it", target, exc)
     return basis
+
+
+_ARRAYS_FORMAT = "flexgear.arrays/1"
+
+
+def load_arrays(path: str | os.PathLike, key: str) -> dict[str, np.ndarray] | None:
+    """The arrays :func:`save_arrays` stored at ``path`` for ``key``; None when the
+    file is missing, of another format or key, damaged (checksum) or unreadable."""
+    try:
+        path = Path(path)
+        if not path.is_file():
+            return None
+        with np.load(path, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+        if str(data.pop("format")) != _ARRAYS_FORMAT or str(data.pop("key")) != key:
+            return None
+        if str(data.pop("checksum")) != make_key(key, *sorted(data.items())):
+            return None
+        return data
+    except Exception:  # noqa: BLE001 - any unreadable file is rebuilt
+        return None
+
+
+def save_arrays(path: str | os.PathLike, key: str, arrays: Mapping[str, np.ndarray]) -> None:
+    """Store ``arrays`` at ``path`` (npz) for ``key``, with a checksum, atomically
+    (flexgear.atomic: temporary file, then rename). A file that cannot be written
+    is logged, not raised: a cache costs time, not the result."""
+    data = {k: np.asarray(v) for k, v in arrays.items()}
+    try:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        with staged(Path(path)) as (tmp,):
+            with open(tmp, "wb") as f:
+                np.savez(f, format=np.array(_ARRAYS_FORMAT), key=np.array(key),
+                         checksum=np.array(make_key(key, *sorted(data.items()))), **data)
+    except OSError as exc:
+        _log.warning("could not write cache file %s (%s); continuing without it", path, exc)
 
 
 # --------------------------------------------------------------------------- #
