@@ -61,6 +61,21 @@ shafts, at element sizes d/2 … d/6; tests/builders/test_modal_interfaces.py):
   whole seats 16–20 %, docs/exudyn-notes.md §4); as RBE3 over the cross-section
   +0.006 % / +0.06 %.
 
+Section channels (``[[section]]``, builders/sections.py)
+-------------------------------------------------------
+The internal forces at a cut z come from the recovered displacements u = Φ x (Φ the
+Craig-Bampton shapes on the mesh, x the superelement's coordinates: stations and
+modal coordinates): the elastic forces the Tet10 elements before the cut exert on
+the nodes of the cut surface, summed to a force and a moment about the axis at z
+(:func:`cut_rows`). Linear in x, so :meth:`ModalShafts.section_map` precomputes the
+6-row map once per section and the channels are a product with the recorded
+coordinates. The cut surface is the boundary of the elements whose centroid lies
+before z (no extra mesh plane: the model does not change with its sections); by the
+equilibrium of the elements before it, its resultant is the statics of the part
+before the cut on any mesh. The cached bases hold the reduced matrices only: the
+first build with a section on a shaft runs the reduction again for Φ (about as long
+as the basis itself), then the maps are cached too.
+
 Meshes are cached in ``meshes/cache/meshes`` by a hash of their inputs (geometry,
 station planes, seat planes, element size), bases in ``meshes/cache`` by a hash of
 the mesh's *content* (:attr:`~flexgear.fe.shaft_mesh.FeMesh.content_hash`), the
@@ -104,6 +119,11 @@ DEFAULT_MODES = 20  # 12 leaves the torsion of 50 mm overhangs out: +1.5 % (test
 GROUP_RTOL = 2e-3
 _FROM_CASE = object()  # ModalBuilder(cutoff_hz=...) default: the case's [solver] fixed_interface_cutoff_hz
 _BASIS_KEY = "flexgear.modal-basis/3"  # 2: keyed by the mesh content hash; 3: stations tied over interfaces
+_SECTION_KEY = "flexgear.modal-section/1"  # the section maps' cache (ModalShafts.section_map)
+#: Largest relative difference (max |ΔA| / max |A|) allowed between the reduced M and K
+#: of a recomputed basis (:meth:`ModalShafts.nodal_shapes`) and the basis in use
+#: (measured on the same mesh: ≤ 5e-12).
+SHAPES_RTOL = 1e-6
 
 #: Largest estimated Tet10 shaft mesh the modal builders accept [DOF]. The shipped
 #: cases' largest is the six-speed input shaft, 39.4k DOF (estimate 38.2k): 7.6×
@@ -114,14 +134,19 @@ DEFAULT_MAX_MESH_DOF = 300_000
 MAX_MESH_DOF_ENV = "FLEXGEAR_MAX_MESH_DOF"
 
 
-def project_out_spin(K: np.ndarray, n_rings: int) -> np.ndarray:
-    """P K P with P = I − v vᵀ / vᵀv, v = unit spin of every ring (modal
-    coordinates 0): a rigid spin then costs no elastic force however large the
-    angle (round-off of the FE and the reduction would otherwise give a torque
-    proportional to the accumulated spin angle)."""
-    v = np.zeros(K.shape[0])
+def spin_projector(size: int, n_rings: int) -> np.ndarray:
+    """P = I − v vᵀ / vᵀv over ``size`` superelement coordinates, v = unit spin of
+    every ring (θ_z of the first ``n_rings`` 6-DOF blocks; modal coordinates 0)."""
+    v = np.zeros(size)
     v[5:6 * n_rings:6] = 1.0
-    P = np.eye(K.shape[0]) - np.outer(v, v) / (v @ v)
+    return np.eye(size) - np.outer(v, v) / (v @ v)
+
+
+def project_out_spin(K: np.ndarray, n_rings: int) -> np.ndarray:
+    """P K P (:func:`spin_projector`): a rigid spin then costs no elastic force
+    however large the angle (round-off of the FE and the reduction would otherwise
+    give a torque proportional to the accumulated spin angle)."""
+    P = spin_projector(K.shape[0], n_rings)
     Kp = P @ K @ P
     return 0.5 * (Kp + Kp.T)
 
@@ -426,6 +451,66 @@ def tie_interfaces(mesh, shaft: Shaft, names: list[str], ties) -> dict:
     return {n: out[n] for n in names}
 
 
+# --------------------------------------------------------------------------- #
+# Section cuts
+# --------------------------------------------------------------------------- #
+def cut_rows(mesh, shaft: Shaft, z: float) -> np.ndarray:
+    """(6, 3 n_nodes) G: the internal force resultants [F_x, F_y, F_z, M_x, M_y,
+    M_z] [N, N·m] that the part of ``shaft`` beyond the cut z [m] exerts on the
+    part before it, about the point of the axis at z, = G @ u (u the nodal
+    displacements of ``mesh``, interleaved x, y, z).
+
+    The elements whose centroid lies before z are the part before the cut; the
+    nodes they share with the others are the cut surface (the plane z when z is
+    a plane of the mesh, else the element faces next to it: the mesh does not
+    change with the sections). On a node of the cut the part beyond acts with the
+    elastic force of the elements before it, f = K_before u (element nodal
+    forces, Cook, Malkus, Plesha & Witt, "Concepts and Applications of Finite
+    Element Analysis", 4th ed., 2002; summed over a cut they are the free-body
+    load of the part, the grid point force balance of MSC Nastran's GPFORCE,
+    MSC Nastran Quick Reference Guide), and the resultant is Σ f, Σ r × f
+    (fe/craig_bampton.resultant_rows). A rigid motion is in the null space of
+    K_before, so K_before u summed over all its nodes vanishes, and on a node
+    that only elements before the cut touch K_before u is that node's load: the
+    cut's resultant is the load on the nodes before the cut surface with the
+    other sign — the statics of that free body, exact on any mesh and whether
+    the cut surface is a plane or not (measured: ≤ 3e-13 of the load,
+    tests/builders/test_sections_modal.py). Loads on the cut surface's own nodes
+    count to the part beyond, as the equivalent model counts a load at z: a cut
+    through a seat (or on a seat's edge) has the share of the seat's traction on
+    the nodes before it. Only the elastic force: the material damping stress
+    β K u̇ and the inertia of the cut surface's nodes are left out, as the
+    equivalent model's section map leaves them out. With no element before z
+    (z at the start) the cut is the start face, G = −(its nodes' rows of K u);
+    with every element before z, the end face, G = its nodes' rows."""
+    from dataclasses import replace
+
+    from flexgear.fe.assembly import tet10_matrices
+    from flexgear.fe.craig_bampton import resultant_rows
+    from flexgear.fe.shaft_mesh import end_face_nodes
+
+    elements = np.asarray(mesh.elements)
+    before = mesh.nodes[elements[:, :4], 2].mean(axis=1) < z
+    if before.all() or not before.any():
+        nodes = end_face_nodes(mesh, shaft, shaft.end if before.all() else shaft.start).nodes
+        sign = 1.0 if before.all() else -1.0
+    else:
+        of_before, of_beyond = np.zeros(mesh.n_nodes, bool), np.zeros(mesh.n_nodes, bool)
+        of_before[elements[before]] = True
+        of_beyond[elements[~before]] = True
+        nodes, sign = np.flatnonzero(of_before & of_beyond), 1.0
+    on_cut = np.zeros(mesh.n_nodes, bool)
+    on_cut[nodes] = True
+    side = (before if sign > 0.0 else ~before) & on_cut[elements].any(axis=1)  # the layer that touches the cut
+    mat = shaft.material
+    K, _ = tet10_matrices(replace(mesh, elements=elements[side]), mat.youngs_modulus, mat.poisson_ratio,
+                          mat.density)
+    dofs = (3 * nodes[:, None] + np.arange(3)).ravel()
+    centre = np.array([*shaft.position, z], dtype=float)
+    S = resultant_rows(mesh.nodes[nodes] - centre)
+    return sign * np.asarray((K[dofs].T @ S.T).T)
+
+
 class ModalShafts:
     """Shaft discretization of the modal model (see module docstring)."""
 
@@ -439,6 +524,7 @@ class ModalShafts:
         self.cutoff_hz = cutoff_hz
         self.kept_hz: dict[str, np.ndarray] = {}  # per shaft, with a cutoff: frequencies of the kept modes
         self._bases: dict = {}
+        self._sections: dict = {}  # section-map key -> (6, basis DOFs) map, this process
 
     def rings(self, case: Case, shaft: Shaft) -> list[float]:
         """Ring positions of the Craig-Bampton basis: the equivalent model's
@@ -484,29 +570,18 @@ class ModalShafts:
         even while its basis file is intact, and a mesh that comes out
         different (edited file, other gmsh) never reuses the old basis.
         """
-        from flexgear.fe.assembly import tet10_matrices
-        from flexgear.fe.craig_bampton import cached_basis, make_key, reduce_with_interfaces
-        from flexgear.fe.shaft_mesh import mesh_key, mesh_shaft
+        from flexgear.fe.craig_bampton import cached_basis, make_key
+        from flexgear.fe.shaft_mesh import mesh_key
 
-        names = {f"s{i}": t.z for i, t in enumerate(ties)}
-        planar = mesh_stations(names, ties)
-        planes = seat_planes(ties)
-        mat = shaft.material
-        plan = [t.as_dict() for t in ties]
-        inputs = (mat.youngs_modulus, mat.poisson_ratio, mat.density, self.n_modes, "check", N_CHECK, plan,
-                  "groups", GROUP_RTOL)
+        _, planar, planes, inputs = self._inputs(shaft, ties)
         memo = make_key(mesh_key(shaft, planar, self.mesh_size, planes), *inputs)  # this process only
         if memo in self._bases:
             return self._bases[memo]
-        mesh = mesh_shaft(shaft, planar, self.mesh_size,
-                          cache_dir=self.cache_dir / "meshes" if self.cache_dir else None, planes=planes)
+        mesh = self._mesh(shaft, ties)
         key = make_key(_BASIS_KEY, mesh.content_hash, *inputs)
 
         def build():
-            K, M = tet10_matrices(mesh, mat.youngs_modulus, mat.poisson_ratio, mat.density)
-            interfaces = tie_interfaces(mesh, shaft, list(names), ties)
-            return reduce_with_interfaces(K, M, mesh.nodes, interfaces, station_centres(shaft, names),
-                                          self.n_modes, source_key=key, n_check=N_CHECK, group_rtol=GROUP_RTOL)
+            return self._reduce(mesh, shaft, ties, key)
 
         if self.cache_dir is None:
             basis = build()
@@ -515,12 +590,78 @@ class ModalShafts:
         self._bases[memo] = basis
         return basis
 
+    def _inputs(self, shaft: Shaft, ties: tuple[StationTie, ...]):
+        """(station names -> z, the stations with a plane of their own, the seat
+        planes, what the basis depends on besides the mesh)."""
+        names = {f"s{i}": t.z for i, t in enumerate(ties)}
+        mat = shaft.material
+        inputs = (mat.youngs_modulus, mat.poisson_ratio, mat.density, self.n_modes, "check", N_CHECK,
+                  [t.as_dict() for t in ties], "groups", GROUP_RTOL)
+        return names, mesh_stations(names, ties), seat_planes(ties), inputs
+
+    def _mesh(self, shaft: Shaft, ties: tuple[StationTie, ...]):
+        """The shaft's Tet10 mesh (fe/shaft_mesh.mesh_shaft, cached)."""
+        from flexgear.fe.shaft_mesh import mesh_shaft
+
+        _, planar, planes, _ = self._inputs(shaft, ties)
+        return mesh_shaft(shaft, planar, self.mesh_size,
+                          cache_dir=self.cache_dir / "meshes" if self.cache_dir else None, planes=planes)
+
+    def _reduce(self, mesh, shaft: Shaft, ties: tuple[StationTie, ...], key: str, shapes: bool = False):
+        """The Craig-Bampton reduction of ``mesh`` with the stations tied as ``ties``
+        (fe/craig_bampton.reduce_with_interfaces); ``shapes``: (basis, nodal
+        shapes), without the check frequencies."""
+        from flexgear.fe.assembly import tet10_matrices
+        from flexgear.fe.craig_bampton import reduce_with_interfaces
+
+        names = self._inputs(shaft, ties)[0]
+        mat = shaft.material
+        K, M = tet10_matrices(mesh, mat.youngs_modulus, mat.poisson_ratio, mat.density)
+        interfaces = tie_interfaces(mesh, shaft, list(names), ties)
+        return reduce_with_interfaces(K, M, mesh.nodes, interfaces, station_centres(shaft, names), self.n_modes,
+                                      source_key=key, n_check=0 if shapes else N_CHECK, group_rtol=GROUP_RTOL,
+                                      return_shapes=shapes)
+
+    def nodal_shapes(self, shaft: Shaft, ties: tuple[StationTie, ...]):
+        """(mesh, Φ): the shaft's Tet10 mesh and its basis (:meth:`basis`) as nodal
+        displacements, u = Φ x (3 n_nodes × basis.n_dofs; x the basis coordinates:
+        Craig & Bampton, "Coupling of substructures for dynamic analyses", AIAA J.
+        6, 1968).
+
+        The basis cache holds the reduced matrices only, so the reduction is run
+        again (about as long as building the basis) and checked against the basis
+        in use: fixed-interface modes whose mass coupling to the masters has the
+        other sign are flipped (an eigenvector's sign is arbitrary), then the
+        reduced M and K must agree to :data:`SHAPES_RTOL`; else ValueError (a basis
+        cache of another mesh or solver: delete it)."""
+        basis = self.basis(shaft, ties)
+        mesh = self._mesh(shaft, ties)
+        new, shapes = self._reduce(mesh, shaft, ties, basis.source_key, shapes=True)
+        if new.n_dofs != basis.n_dofs:
+            raise ValueError(f"shaft {shaft.name!r}: the recomputed basis has {new.n_dofs} coordinates, the one in "
+                             f"use {basis.n_dofs}: delete the cache folder ({self.cache_dir})")
+        m = 6 * basis.n_rings
+        flip = np.ones(new.n_dofs)
+        flip[m:] = np.where(np.einsum("ij,ij->j", new.M[:m, m:], basis.M[:m, m:]) < 0.0, -1.0, 1.0)
+        for what, A, ref in (("mass", new.M, basis.M), ("stiffness", new.K, basis.K)):
+            err = float(np.max(np.abs(A * np.outer(flip, flip) - ref)) / max(np.max(np.abs(ref)), 1e-300))
+            if not err <= SHAPES_RTOL:
+                raise ValueError(f"shaft {shaft.name!r}: the recomputed Craig-Bampton {what} matrix differs from "
+                                 f"the one in use by {err:.2e} (relative): delete the cache folder ({self.cache_dir})")
+        return mesh, shapes * flip
+
     def stiffness(self, case: Case, shaft: Shaft, stations: list[float],
                   grounded: frozenset[str] | None = None) -> ShaftStiffness:
         """Reduced K (spin projected out), M, D = βK over the rings and modal
         coordinates, bearings added on their rings; with a cutoff, then
         :func:`condense_rings` to ``stations`` + the modes below the cutoff
         (bearing maps then span the modal coordinates too)."""
+        return self._superelement(case, shaft, stations, grounded)[0]
+
+    def _superelement(self, case: Case, shaft: Shaft, stations: list[float],
+                      grounded: frozenset[str] | None) -> tuple[ShaftStiffness, np.ndarray | None]:
+        """(:meth:`stiffness`, T): T maps the superelement's coordinates to the
+        basis's, x_basis = T x (:func:`condense_rings`; None without a cutoff: the same)."""
         rings = self.rings(case, shaft)
         basis = self.basis(shaft, self.ties(case, shaft))
         n = len(rings)
@@ -541,13 +682,62 @@ class ModalShafts:
             D[np.ix_(dofs, dofs)] += c
         if self.cutoff_hz is None:
             return ShaftStiffness(K, D, {k: m[:, :6 * n] for k, m in maps.items()}, M=M, n_modal=basis.n_modes,
-                                  modal_shares=basis.mode_shares)
+                                  modal_shares=basis.mode_shares), None
         kept = [nearest(rings, z) for z in stations]
         boundary = np.concatenate([np.arange(6 * r, 6 * r + 6) for r in kept])
         T, K, M, D, hz, shares = condense_rings(K, M, D, boundary, self.cutoff_hz, basis.mode_shares)
         self.kept_hz[shaft.name] = hz
         return ShaftStiffness(K, D, {k: m @ T for k, m in maps.items()}, M=M, n_modal=hz.size,
-                              modal_shares=shares)
+                              modal_shares=shares), T
+
+    def section_map(self, case: Case, shaft: Shaft, stations: list[float], z: float,
+                    grounded: frozenset[str] | None = None) -> np.ndarray:
+        """(6, 6 n_stations + n_modal) matrix R: the internal force resultants at the
+        cut z, [F_x, F_y, F_z, M_x, M_y, M_z] [N, N·m] that the part of the shaft
+        beyond z exerts on the part before it (about the point of the axis at z),
+        = R @ [station coordinates; modal coordinates] of the superelement (the
+        coordinates of :meth:`stiffness`). R = G Φ T P: the cut's rows G
+        (:func:`cut_rows`: the elastic forces of the elements before the cut on the
+        nodes of the cut surface), the nodal shapes Φ (:meth:`nodal_shapes`), the
+        condensation T of a cutoff and the spin projector P (:func:`spin_projector`:
+        a common spin of the stations gives no resultant, however large the angle;
+        any rigid motion is in the null space of G up to round-off). Cached in
+        ``cache_dir`` (``section_<key>.npz``, key: the basis and z), computed for
+        every section of ``case`` on the shaft at once (one reduction)."""
+        ties = self.ties(case, shaft)
+        zs = [z] + [s.z_position for s in case.gearbox.sections if s.shaft == shaft.name]
+        R = self._basis_section_maps(shaft, ties, zs)[float(z)]
+        _, T = self._superelement(case, shaft, stations, grounded)
+        if T is not None:
+            R = R @ T
+        return R @ spin_projector(R.shape[1], len(stations))
+
+    def _basis_section_maps(self, shaft: Shaft, ties: tuple[StationTie, ...], zs) -> dict[float, np.ndarray]:
+        """z -> (6, basis.n_dofs) G Φ of :meth:`section_map` over the basis
+        coordinates, from this process's memo, the cache files, or (all missing
+        ones with one :meth:`nodal_shapes`) computed and stored."""
+        from flexgear.fe.craig_bampton import cache_file, load_arrays, make_key, save_arrays
+
+        basis = self.basis(shaft, ties)
+        out, missing = {}, []
+        for z in dict.fromkeys(float(z) for z in zs):
+            key = make_key(_SECTION_KEY, basis.source_key, repr(z))
+            path = cache_file(self.cache_dir / f"section_{key[:24]}.npz") if self.cache_dir is not None else None
+            if key not in self._sections and path is not None:
+                data = load_arrays(path, key)
+                if data is not None and data.get("R", np.zeros(0)).shape == (6, basis.n_dofs):
+                    self._sections[key] = data["R"]
+            if key in self._sections:
+                out[z] = self._sections[key]
+            else:
+                missing.append((z, key, path))
+        if missing:
+            mesh, shapes = self.nodal_shapes(shaft, ties)
+            for z, key, path in missing:
+                out[z] = self._sections[key] = np.asarray(cut_rows(mesh, shaft, z) @ shapes)
+                if path is not None:
+                    save_arrays(path, key, {"R": out[z]})
+        return out
 
 
 def mesh_size_and_origin(builder_size: float | None, case: Case) -> tuple[float | None, str]:
