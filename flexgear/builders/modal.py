@@ -7,8 +7,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import exudyn
+from exudyn.itemInterface import SensorNode
+
 from flexgear.builders.assembly import LumpedBuilder
 from flexgear.builders.contact import linear_law
+from flexgear.builders.sections import section_channels
 from flexgear.builders.shafts.modal import (_FROM_CASE, DEFAULT_CACHE, DEFAULT_MAX_MESH_DOF, DEFAULT_MODES,  # noqa: F401
                                             MAX_MESH_DOF_ENV, ModalShafts, _rounded, check_shaft_meshes,
                                             mesh_size_and_origin, resolve_max_mesh_dof)
@@ -54,7 +58,10 @@ class ModalBuilder(LumpedBuilder):
     def build(self, case: Case):
         """Mesh size, mode count and cutoff from the arguments, else from the
         case's [solver] (mesh_size_mm, fixed_interface_modes,
-        fixed_interface_cutoff_hz). :meth:`check` first, before anything is meshed."""
+        fixed_interface_cutoff_hz). :meth:`check` first, before anything is meshed.
+        Adds the channels of the case's ``[[section]]`` cuts (builders/sections.py,
+        from the recovered displacements: ModalShafts.section_map) and records the
+        modal coordinates they need."""
         self.check(case)
         n = self.n_modes if self.n_modes is not None else case.solver.fixed_interface_modes
         h = self.mesh_size if self.mesh_size is not None else case.solver.mesh_size
@@ -79,4 +86,21 @@ class ModalBuilder(LumpedBuilder):
         built.info.update(formulation="superelement", fixed_interface_modes=n, fixed_interface_cutoff_hz=cut,
                           mesh_size_m=h, shafts=bases,
                           dof=built.info["dof"] + sum(v["modes"] for v in bases.values()))
+        built.channels.update(section_channels(case, built, d))
+        _record(built, [built.handles.shafts[s.shaft].modal_node for s in case.gearbox.sections])
         return built
+
+
+def _record(built, nodes) -> None:
+    """Sensors of the coordinates and velocities of ``nodes`` that are not recorded
+    yet (a section's map spans its shaft's modal coordinates, which the assembly
+    records only for the bearing channels of a cutoff), then assemble again."""
+    new = [n for n in dict.fromkeys(nodes) if n is not None and n not in built.sensors]
+    mbs = built.system
+    for n in new:
+        built.sensors[n] = tuple(int(mbs.AddSensor(SensorNode(nodeNumber=n, outputVariableType=v, storeInternal=True,
+                                                              writeToFile=False)))
+                                 for v in (exudyn.OutputVariableType.Coordinates,
+                                           exudyn.OutputVariableType.Coordinates_t))
+    if new:
+        mbs.Assemble()

@@ -2,11 +2,15 @@
 cuts, ``section/<name>/{torque, bending_moment, axial_force, shear_stress,
 bending_stress, von_mises}``.
 
-The resultants come from the discretization's ``section_map`` (the equivalent model:
-builders/shafts/segmented.py, the quasi-static beam between the stations) applied to
-the recorded station coordinates. Nominal stresses at the outer fibre of the solid or
-hollow circular section at the cut (outer diameter D, bore d; Budynas & Nisbett,
-"Shigley's Mechanical Engineering Design", 10th ed. 2015, §3-12, §3-10, §5-5):
+The resultants come from the discretization's ``section_map`` applied to the recorded
+coordinates of the shaft's station nodes — and of its modal node when the map spans the
+modal coordinates too: the equivalent model's (builders/shafts/segmented.py) from the
+quasi-static beam between the stations, the modal model's (builders/shafts/modal.py)
+from the elastic forces of the Tet10 elements before the cut on the cut surface,
+with the displacements recovered from the Craig-Bampton coordinates. Nominal stresses
+at the outer fibre of the solid or hollow circular section at the cut (outer diameter
+D, bore d; Budynas & Nisbett, "Shigley's Mechanical Engineering Design", 10th ed.
+2015, §3-12, §3-10, §5-5):
 
     J_p = π (D⁴ − d⁴) / 32,   I = J_p / 2,   A = π (D² − d²) / 4,
     τ = K_t,τ · T (D/2) / J_p            (torsion, signed as the torque)
@@ -48,7 +52,9 @@ def _bending(resultants: np.ndarray) -> np.ndarray:
 def section_channels(case, built, discretization) -> dict[str, ChannelSpec]:
     """The channels of every ``[[section]]`` of ``case`` for a built lumped model whose
     discretization has ``section_map`` (with each shaft's grounded bearings as the
-    assembly built them, ``ShaftHandle.grounded``). Empty when it has none."""
+    assembly built them, ``ShaftHandle.grounded``). Empty when it has none. A map
+    wider than the station coordinates spans the shaft's modal node too (after the
+    stations, as the bearing maps): the builder must record that node."""
     mapper = getattr(discretization, "section_map", None)
     if mapper is None:
         return {}
@@ -57,7 +63,7 @@ def section_channels(case, built, discretization) -> dict[str, ChannelSpec]:
         sn = built.handles.shafts[s.shaft]
         shaft = sn.shaft
         R = mapper(case, shaft, sn.stations, s.z_position, sn.grounded)
-        nodes = list(sn.nodes)
+        nodes = list(sn.nodes) + ([sn.modal_node] if R.shape[1] > sn.node_kind.size * len(sn.nodes) else [])
         sec = shaft.section_at(min(max(s.z_position, shaft.start + 1e-9), shaft.end - 1e-9))
 
         def resultants(r, R=R, nodes=nodes):
