@@ -618,7 +618,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_sweep)
     p = add("fatigue", help="fatigue life of a [[section]] from a result: rainflow, mean-stress correction, "
                             "S-N curve, Miner damage (writes fatigue_<section>.json beside the result)")
-    p.add_argument("result", help="a result folder (or its result.h5) with section channels (equivalent model)")
+    p.add_argument("result", help="a result folder (or its result.h5) with section channels (equivalent or modal model)")
     p.add_argument("--section", required=True, help="the [[section]] name (default: none, required)")
     p.add_argument("--ultimate-MPa", dest="ultimate_MPa", type=float,
                    help="tensile strength of the shaft material [MPa], e.g. 1483 for 20Cr2Ni4A "

@@ -22,7 +22,7 @@ from flexgear import cli
 from flexgear.builders.registry import BUILDERS, get_builder
 from flexgear.model.case import load_case
 from flexgear.results.result import load_result
-from flexgear.study.fatigue import SECTION_MODELS
+from flexgear.builders.sections import SECTION_MODELS
 
 CASES_DIR = Path(__file__).resolve().parents[1] / "cases"
 CASE_FILES = sorted(p for p in CASES_DIR.glob("*.toml") if not p.name.endswith("_study.toml"))  # studies: tests/study

@@ -201,7 +201,7 @@ def section_life(result, section: str, ultimate: float | None = None, stress: st
     if channel not in result.channels:
         names = sorted({c.split("/")[1] for c in result.channels if c.startswith("section/")})
         raise KeyError(f"the result has no channel {channel!r} (sections: {', '.join(names) or 'none'}; "
-                       "only the equivalent model writes section channels)")
+                       "the equivalent and modal (superelement) models write section channels)")
     ultimate = _ultimate(result, section, ultimate)
     w = result.window(settle, None)
     t0, t1 = float(w.time[0]), float(w.time[-1])

@@ -29,7 +29,11 @@ import numpy as np
 
 from flexgear.builders.base import ChannelSpec
 
-__all__ = ["section_channels", "section_stresses"]
+__all__ = ["section_channels", "section_stresses", "SECTION_MODELS"]
+
+#: The models that write section channels (the modal model in its superelement
+#: formulation; the rigid and torsional models and the ffrf formulation write none).
+SECTION_MODELS = ("equivalent", "modal")
 
 
 def section_stresses(torque, bending_moment, axial_force, outer_d: float, inner_d: float,

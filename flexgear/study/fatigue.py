@@ -23,13 +23,12 @@ from pathlib import Path
 import numpy as np
 
 from flexgear.analysis.section_fatigue import BELOW_KNEE, STRESS_CHANNELS
+from flexgear.builders.sections import SECTION_MODELS
 
 __all__ = ["FATIGUE_KEYS", "FATIGUE_COLUMNS", "SECTION_MODELS", "check_fatigue", "check_point", "fatigue_metrics",
            "shaft_mass", "life_figure", "bore_series", "report_rows", "PAPER_LIFE_KM"]
 
 FATIGUE_KEYS = ("section", "stress", "below_knee", "survival", "log10_std", "mean_correction")
-#: the models that write section channels (builders/sections.py)
-SECTION_MODELS = ("equivalent",)
 #: column -> unit; one value per point (repeated on each of its rows)
 FATIGUE_COLUMNS = {
     "section": "",
@@ -85,6 +84,9 @@ def check_point(case, spec: dict, models, fail) -> None:
     if bad:
         fail("study.models", f"{', '.join(bad)} writes no section channels; a fatigue study runs "
                              f"{' or '.join(SECTION_MODELS)}")
+    if "modal" in models and case.solver.modal_formulation == "ffrf":
+        fail("study.models", "the modal model's ffrf formulation writes no section channels "
+                             "(solver.modal_formulation = \"superelement\" does)")
 
 
 def shaft_mass(shaft) -> float:
