@@ -69,7 +69,7 @@ def _done(out: Path, point: Point) -> dict | None:
 def _payload(study: Study, point: Point, keep_result: bool) -> dict:
     return {"case_data": point.case_data, "source": f"{study.source} [point {point.index}]",
             "model": point.model, "end_time": study.end_time, "settle_time": study.settle_time,
-            "keep_result": keep_result, "fatigue": study.fatigue}
+            "keep_result": keep_result, "fatigue": study.fatigue, "spectra": study.report.get("spectra") or []}
 
 
 def _store(out: Path, study: Study, point: Point, outcome: dict) -> dict:
@@ -161,6 +161,10 @@ def sweep(study: Study, out: str | os.PathLike, workers: int | None = None, sche
             from flexgear.study.fatigue import life_figure
             life = life_figure(table, out, study=study.name)
             figures += [life] if life is not None else []
+        if roles.get("spectra"):
+            from flexgear.study.spectra import spectra_figure
+            spectra = spectra_figure(summaries, points, roles["spectra"], out, study=study.name)
+            figures += [spectra] if spectra is not None else []
         write_report(table, meta, out, figures)
     return table
 

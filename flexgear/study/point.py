@@ -60,7 +60,8 @@ def run_point(payload: dict) -> dict:
     payload : ``case_data`` (parsed case TOML), ``source`` (name for messages),
         ``model``, ``end_time`` [s] or None (the case's), ``settle_time`` [s],
         ``keep_result`` (return the :class:`~flexgear.results.result.Result` too),
-        ``fatigue`` (the study's ``[fatigue]`` table, or None)
+        ``fatigue`` (the study's ``[fatigue]`` table, or None), ``spectra`` (channels
+        whose spectra the point returns, :func:`flexgear.study.spectra.point_spectra`)
 
     Returns
     -------
@@ -92,6 +93,9 @@ def run_point(payload: dict) -> dict:
         out["solve_s"] = time.perf_counter() - t1
         if result is not None:
             out["rows"] = metrics_rows(case, result, payload.get("settle_time", 0.0))
+            if payload.get("spectra"):
+                from flexgear.study.spectra import point_spectra
+                out["spectra"] = point_spectra(result, payload["spectra"], payload.get("settle_time", 0.0))
             if payload.get("fatigue") is not None:
                 from flexgear.study.fatigue import fatigue_metrics
                 out["fatigue"] = fatigue_metrics(case, result, payload.get("settle_time", 0.0), payload["fatigue"])

@@ -467,6 +467,8 @@ def _figure_rows(figures: list, out_dir: Path, roles: dict) -> list[str]:
             what = f"per unloaded gear, the metric against {axis_label(roles['x'])}{per}"
         elif path.stem.startswith("rattle_index"):
             what = f"rattle index heat map, unloaded gear × {axis_label(roles['x'])}"
+        elif path.stem == "spectra":
+            what = "amplitude spectra of the [report] spectra channels, one line per point"
         elif path.stem == "life_vs_bore_ratio":
             what = "fatigue life of the section and shaft mass against d/D, at fixed D and at fixed d"
         else:
@@ -530,10 +532,8 @@ def write_report(df: pd.DataFrame, meta: dict, out_dir: str | Path, figures: lis
     fatigue = meta.get("fatigue")
     try:
         roles = resolve_roles(df, meta.get("report"), meta.get("axes"))
-    except ValueError:
-        if not fatigue:
-            raise
-        axes = list(meta.get("axes") or [])  # a fatigue study over named variants: no rattle figures
+    except ValueError:  # no numeric axis (e.g. named variants only): no rattle findings or figures
+        axes = list(meta.get("axes") or [])
         roles = {"x": None, "lines": None, "panels": [], "others": axes, "axes": axes}
     settle = meta.get("settle_time_s")
     lines = [f"# {meta.get('name', 'study')}: parameter study", ""]

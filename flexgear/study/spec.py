@@ -48,7 +48,7 @@ __all__ = ["StudyError", "Axis", "Point", "Study", "load_study", "loads_study"]
 
 _STUDY_KEYS = ("name", "description", "case", "models", "end_time_s", "settle_time_s", "zip")
 _AXIS_KEYS = ("name", "field", "values", "variants", "engaged", "labels")
-_REPORT_KEYS = ("x", "lines", "panels", "metric")
+_REPORT_KEYS = ("x", "lines", "panels", "metric", "spectra")
 _TOP = ("study", "set", "axis", "report", "fatigue")
 #: The rattle metric the figures draw by default (study.table columns).
 DEFAULT_METRIC = "mean_impulse_Ns"
@@ -156,15 +156,18 @@ class Study:
                 head = f"{culprit}, at the point {where}" if culprit else f"point {where}"
                 raise StudyError(self.source, head, f"{err.field}: {err.reason} (case {self.base_case})") from None
             self._check_times(case, where)
+            def fail(f, reason, where=where):
+                raise StudyError(self.source, f, f"{reason} (point {where})")
             if self.fatigue is not None:
                 from flexgear.study.fatigue import check_point
-
-                def fail(f, reason, where=where):
-                    raise StudyError(self.source, f, f"{reason} (point {where})")
                 check_point(case, self.fatigue, self.models, fail)
+            if self.report.get("spectra"):
+                from flexgear.study.spectra import check_channels
+                check_channels(case, self.report["spectra"], fail)
             for model in self.models:
                 self._check_model(case, model, where)
-                key = _point_key(data, model, self.end_time, self.settle_time, __version__, self.fatigue)
+                key = _point_key(data, model, self.end_time, self.settle_time, __version__, self.fatigue,
+                                 self.report.get("spectra"))
                 points.append(Point(index=len(points), labels=dict(labels), model=model, case_data=data,
                                     case=case, key=key))
         return points
@@ -437,7 +440,10 @@ def _report(source, raw, axes) -> dict:
     if x is not None and x not in numeric:
         raise StudyError(source, "report.x", f"axis {x!r} has values that are not numbers")
     metric = raw.get("metric", DEFAULT_METRIC)
-    return {"x": x, "lines": lines, "panels": list(panels), "metric": metric}
+    spectra = raw.get("spectra", [])
+    if not isinstance(spectra, list) or not all(isinstance(c, str) and c for c in spectra):
+        raise StudyError(source, "report.spectra", "give a list of channel names, e.g. [\"bearing/input_6208/y\"]")
+    return {"x": x, "lines": lines, "panels": list(panels), "metric": metric, "spectra": list(spectra)}
 
 
 def _culprit(case_field: str, seen) -> str | None:
@@ -457,9 +463,12 @@ def _show(value) -> str:
 
 
 def _point_key(data: dict, model: str, end_time, settle_time: float, version: str,
-               fatigue: dict | None = None) -> str:
+               fatigue: dict | None = None, spectra=None) -> str:
     what = {"case": data, "model": model, "end_time_s": end_time, "settle_time_s": settle_time, "flexgear": version}
-    if fatigue is not None:  # a changed [fatigue] reruns the points; a study without one keeps its keys
+    # a changed [fatigue] or [report] spectra reruns the points; a study without them keeps its keys
+    if fatigue is not None:
         what["fatigue"] = fatigue
+    if spectra:
+        what["spectra"] = list(spectra)
     blob = json.dumps(what, sort_keys=True, default=str)
     return hashlib.sha256(blob.encode()).hexdigest()[:16]

@@ -15,6 +15,8 @@ correction the damage scales as τ^k, so the life ratio of two points is
 """
 import math
 import sys
+
+import numpy as np
 from pathlib import Path
 
 import cloudpickle
@@ -47,14 +49,15 @@ def _study(tmp_path, fatigue: str, models: str = '["equivalent"]') -> str:
             f'settle_time_s = 0.1\n[[axis]]\nname = "geometry"\n{variants}\n{fatigue}')
 
 
-FATIGUE = '[fatigue]\nsection = "cut"\nstress = "shear"\nbelow_knee = "basquin"\nmean_correction = "none"\n'
+FATIGUE = ('[fatigue]\nsection = "cut"\nstress = "shear"\nbelow_knee = "basquin"\nmean_correction = "none"\n'
+           '[report]\nspectra = ["section/cut/torque", "bearing/left/y"]\n')
 
 
 @pytest.fixture(scope="module")
 def table(tmp_path_factory):
     out = tmp_path_factory.mktemp("bore")
     study = loads_study(_study(out, FATIGUE), source=out / "bore_study.toml")
-    return sweep(study, out / "run", workers=1, progress=False), out / "run"
+    return sweep(study, out / "run", workers=1, progress=False), out / "run", study
 
 
 def _tau_scale(D, d):
@@ -62,7 +65,7 @@ def _tau_scale(D, d):
 
 
 def test_mass_and_bore_ratio_columns(table):
-    df, _ = table
+    df = table[0]
     rows = df.drop_duplicates("point").set_index("geometry")
     for name, (D, d) in RATIOS.items():
         assert rows.loc[name, "bore_ratio"] == pytest.approx(d / D, rel=1e-12)
@@ -74,7 +77,7 @@ def test_mass_and_bore_ratio_columns(table):
 def test_life_ratios_follow_the_nominal_stress(table):
     """Measured: the life ratios agree with (τ_1/τ_2)^k to 0.12 % (bore) and 0.51 %
     (outer diameter; the torque history changes a little with the shaft's stiffness)."""
-    df, _ = table
+    df = table[0]
     rows = df.drop_duplicates("point").set_index("geometry")
     k = SNCurve.from_ultimate(1483e6, shear=True).k
     for name, tol in (("bore_048", 5e-3), ("outer_048", 1.5e-2)):
@@ -83,11 +86,39 @@ def test_life_ratios_follow_the_nominal_stress(table):
 
 
 def test_figure_and_report_name_both_series(table):
-    _, out = table
+    out = table[1]
     assert (out / "life_vs_bore_ratio.png").stat().st_size > 10_000
     report = (out / "report.md").read_text()
     assert "| D fixed | 0.48 |" in report and "| d fixed | 0.48 |" in report
     assert "D fixed: life falls monotonically" in report
+
+
+def test_point_spectra_show_the_engine_order(table):
+    """[report] spectra: the cut's torque spectrum peaks at the engine's 2nd order,
+    2 × 1000 rpm = 33.3 Hz, with the 50 N·m fluctuation. Over the 0.2 s window (df ≈
+    5 Hz) the tone lies δ = 1/3 bin from the nearest one, where a Hann window reads
+    A sinc(δ) / (1 − δ²) = 0.930 A (Harris, "On the use of windows for harmonic
+    analysis with the discrete Fourier transform", 1978); measured 0.9318 A (the
+    negative-frequency image adds 0.2 %). The figure is written."""
+    import json
+    out, study = table[1], table[2]
+    point = study.points()[0]
+    spec = json.loads((out / "points" / point.key / "summary.json").read_text())["spectra"]["section/cut/torque"]
+    f, a = np.array(spec["freq_hz"]), np.array(spec["amplitude"])
+    i = int(np.argmax(a))
+    delta = abs(f[i] - 100.0 / 3.0) / spec["df_hz"]
+    assert delta < 0.5
+    assert a[i] == pytest.approx(50.0 * np.sinc(delta) / (1.0 - delta ** 2), rel=5e-3)
+    assert spec["unit"] == "N*m" and (out / "spectra.png").stat().st_size > 10_000
+
+
+def test_peak_hold_keeps_every_line_height():
+    from flexgear.study.spectra import _peak_hold
+    rng = np.random.default_rng(1)
+    f, a = np.arange(10_001) * 0.5, rng.random(10_001)
+    a[7777] = 10.0
+    fk, ak = _peak_hold(f, a, 2000)
+    assert fk.size <= 2000 and ak.max() == 10.0 and fk[np.argmax(ak)] == f[7777]
 
 
 @pytest.mark.parametrize("fatigue, models, field", [
