@@ -81,14 +81,12 @@ is too large or cannot be made, as the superelement builder does
 """
 from __future__ import annotations
 
-import logging
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from flexgear.atomic import staged
 from flexgear.builders.shafts.interface import (
     Lump,
     ShaftStiffness,
@@ -100,7 +98,6 @@ from flexgear.builders.shafts.modal import DEFAULT_CACHE, DEFAULT_MODES, ModalSh
 from flexgear.model.case import Case
 from flexgear.model.gearbox import Shaft
 
-_log = logging.getLogger(__name__)
 
 #: Hub mass of a station / mass of the shaft (see module docstring).
 HUB_MASS_FRACTION = 1.0e-12
@@ -256,7 +253,7 @@ class FfrfShafts(ModalShafts):
         material, modes; rebuilt when missing, stale, corrupt or blocked by a
         directory)."""
         from flexgear.builders.shafts.modal import GROUP_RTOL, mesh_stations, seat_planes
-        from flexgear.fe.craig_bampton import cache_file, make_key
+        from flexgear.fe.craig_bampton import cache_file, load_arrays, make_key, save_arrays
         from flexgear.fe.shaft_mesh import mesh_key, mesh_shaft
 
         ties = self.ties(case, shaft)
@@ -272,14 +269,11 @@ class FfrfShafts(ModalShafts):
                           cache_dir=self.cache_dir / "meshes" if self.cache_dir else None, planes=planes)
         key = make_key(_CACHE_FORMAT, mesh.content_hash, *inputs)
         path = cache_file(self.cache_dir / f"ffrf_{key[:24]}.npz") if self.cache_dir is not None else None
-        data = _load_body(path, key) if path is not None else None
+        data = load_arrays(path, key) if path is not None else None
         if data is None:
             data = _reduce(shaft, mesh, list(names), ties, self.n_modes, self.marker_nodes)
             if path is not None:
-                try:
-                    _save_body(path, key, data)
-                except OSError as exc:  # a cache that cannot be written costs time, not the result
-                    _log.warning("could not write FFRF cache %s (%s); continuing without it", path, exc)
+                save_arrays(path, key, data)
         first = mesh.n_nodes
         markers = [first + self.marker_nodes * i + np.arange(self.marker_nodes) for i in range(len(names))]
         origin = np.array([*shaft.position, ties[0].z], dtype=float)
@@ -304,7 +298,7 @@ class ReducedBody:
     marker_nodes: list
 
 
-_CACHE_FORMAT = "flexgear.ffrf/3"  # 2: keyed by the mesh content hash; 3: flexgear's basis, marker points
+_CACHE_FORMAT = "flexgear.ffrf/4"  # 2: keyed by the mesh content hash; 3: flexgear's basis, marker points; 4: fe.craig_bampton.save_arrays files
 _ARRAYS = ("modeBasis", "massMatrixReduced", "stiffnessMatrixReduced", "xRef", "inertiaLocal", "Mtt", "totalMass",
            "chiU", "chiUtilde", "mPsiTildePsi", "mPsiTildePsiTilde", "mPhitTPsi", "mPhitTPsiTilde", "mXRefTildePsi",
            "mXRefTildePsiTilde", "infoList", "fixed_interface_hz")
@@ -379,32 +373,3 @@ def _interface(data: dict):
     return cms
 
 
-def _checksum(key: str, data: dict) -> str:
-    from flexgear.fe.craig_bampton import make_key
-
-    return make_key(key, *[(k, np.asarray(data[k])) for k in _ARRAYS])
-
-
-def _load_body(path: Path, key: str) -> dict | None:
-    """The arrays stored at ``path`` for ``key``; None when missing, stale or corrupt."""
-    try:
-        if not path.is_file():
-            return None
-        with np.load(path, allow_pickle=False) as z:
-            data = {k: z[k] for k in z.files}
-        if str(data.pop("format")) != _CACHE_FORMAT or str(data.pop("key")) != key:
-            return None
-        if str(data.pop("checksum")) != _checksum(key, data):
-            return None
-        return data
-    except Exception:  # noqa: BLE001 - any unreadable file is rebuilt
-        return None
-
-
-def _save_body(path: Path, key: str, data: dict) -> None:
-    """Atomic write (flexgear.atomic: temporary file, then rename)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with staged(path) as (tmp,):
-        with open(tmp, "wb") as f:
-            np.savez(f, format=np.array(_CACHE_FORMAT), key=np.array(key),
-                     checksum=np.array(_checksum(key, data)), **data)
