@@ -31,6 +31,8 @@ from flexgear.builders.parts import drivetrain
 from flexgear.builders.parts.nodes import RIGID_BODY, NodeKind
 from flexgear.builders.parts.bearing_clearance import CLEARANCE
 from flexgear.builders.parts.supports import GROUND, BearingConnection, Support
+from flexgear.builders.parts.housing_support import HousingSupport, housing_from_case
+from flexgear.model.housing import SUPPORT_NAME
 from flexgear.builders.parts.gear_mesh import ContactLaw, add_gear_mesh, add_linear_twin
 from flexgear.builders.parts.structure import coupling_matrix, gyroscopic_matrix, rigid_body_mass_matrix
 from flexgear.errors import CaseError
@@ -100,6 +102,19 @@ def check_supported(case: Case, model: str) -> None:
                             f"{b.support!r}; set it to 0")
 
 
+def case_supports(case: Case, kind: NodeKind) -> dict[str, Support]:
+    """The supports the case itself defines: its ``[housing]`` as a
+    :class:`~flexgear.builders.parts.housing_support.HousingSupport` (a new one per
+    build), or — in a model without lateral motion (spin-only nodes, the torsional
+    model) — as rigid ground: there the bearings carry nothing dynamically and
+    their channels are the quasi-static reactions (builders/torsional.py)."""
+    if case.housing is None:
+        return {}
+    if kind.size < RIGID_BODY.size:
+        return {SUPPORT_NAME: GROUND}
+    return {SUPPORT_NAME: HousingSupport(housing_from_case(case))}
+
+
 def _bearing_support(b, supports: dict[str, Support], kind: NodeKind) -> Support:
     """The support a bearing connects to: a clearance bearing on ground goes through
     the radial dead zone (builders/parts/bearing_clearance.py), except in a model
@@ -132,7 +147,7 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
     kind: NodeKind = getattr(discretization, "node_kind", RIGID_BODY)
     if exact_bodies and kind != RIGID_BODY:
         raise ValueError(f"exact_bodies needs rigid-body nodes; the {model} model's nodes are {kind.name!r}")
-    supports = {"ground": GROUND, **(supports or {})}
+    supports = {"ground": GROUND, **case_supports(case, kind), **(supports or {})}
     for b in gb.bearings:
         if b.support not in supports:
             raise CaseError(case.source or "<case>", f"bearing {b.name}.support",
@@ -190,12 +205,15 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
         _add_shaft_springs(mbs, case, sn, stiff, None if exact_bodies else spins)
 
     bearings: dict[str, BearingConnection] = {}
+    used: dict[int, Support] = {}  # the supports this system's bearings connect to
     for b in gb.bearings:
         sn = shafts[b.shaft]
         m = sn.bearing_maps[b.name]
         shaft_nodes = list(sn.nodes) + ([sn.modal_node] if m.shape[1] > kind.size * len(sn.nodes) else [])
         k, c = bearing_stiffness(b)
-        bearings[b.name] = _bearing_support(b, supports, kind).connect(mbs, b, k, c, shaft_nodes, m)
+        support = _bearing_support(b, supports, kind)
+        used[id(support)] = support
+        bearings[b.name] = support.connect(mbs, b, k, c, shaft_nodes, m)
         keep.append(bearings[b.name])
 
     meshes = []
@@ -299,6 +317,10 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
 
     channels = model_channels(case, shafts, gear_node, meshes, syncs, engine_kind, bearings, kind)
     channels.update(drive_channels(case, drive, kind.spin))
+    for support in used.values():  # a support's own outputs (a housing's mount forces, ...)
+        hook = getattr(support, "channels", None)
+        if hook is not None:
+            channels.update(hook())
     mbs.Assemble()
     info = {
         "model": model,
@@ -313,6 +335,10 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
     }
     if kind != RIGID_BODY:
         info["node_kind"] = kind.name
+    for support in used.values():
+        hook = getattr(support, "info", None)
+        if hook is not None:
+            info.update(hook())
     handles = ModelHandles(shafts=shafts, gear_node=gear_node, meshes=meshes, syncs=syncs, node_ref=node_ref,
                            node_inertia=node_inertia, ground=ground, drive=drive, bearings=bearings,
                            node_kind=kind)

@@ -46,6 +46,14 @@ from flexgear.model.gearbox import (
     StressSection,
     Synchronizer,
 )
+from flexgear.model.housing import (
+    HOUSING_KINDS,
+    RESERVED_KINDS,
+    Housing,
+    HousingMount,
+    free_directions,
+    on_housing,
+)
 from flexgear.model.manoeuvre import (
     Clutch,
     DragTorque,
@@ -69,6 +77,7 @@ class Case:
     manoeuvre: Manoeuvre
     solver: SolverSettings
     source: Path | None = None
+    housing: Housing | None = None  # None: every bearing on ground (model/housing.py)
 
 
 #: Largest allowed difference between the distance of two meshing gears' shaft axes
@@ -110,7 +119,7 @@ _LENGTH_TOL = 1e-9  # m, round-off allowance for positions read from mm
 
 _TOP_LEVEL_ARRAYS = ("material", "shaft", "gear", "disc", "mesh", "bearing", "synchronizer", "drag", "shift",
                      "section")
-_TOP_LEVEL_TABLES = ("case", "engine", "load", "clutch", "vehicle", "solver")
+_TOP_LEVEL_TABLES = ("case", "engine", "load", "clutch", "vehicle", "solver", "housing")
 
 _MISSING = object()
 
@@ -204,6 +213,14 @@ PLAUSIBLE: dict[tuple[str, str], tuple[float, float]] = {
     ("drag", "constant_Nm"): (0.0, 1e4),
     ("drag", "smoothing_speed_rad_s"): (1e-4, 1e3),
     ("drag", "viscous_Nm_s_per_rad"): (0.0, 1e3),
+    ("housing", "mass_kg"): (0.1, 1e6),
+    ("housing", "inertia_kg_m2"): (1e-6, 1e7),
+    ("housing", "centre_mm"): (-1e4, 1e4),
+    ("housing_mount", "position_mm"): (-1e4, 1e4),
+    ("housing_mount", "stiffness_N_per_m"): (0.0, 1e13),
+    ("housing_mount", "damping_N_s_per_m"): (0.0, 1e7),
+    ("housing_mount", "rotational_stiffness_Nm_per_rad"): (0.0, 1e10),
+    ("housing_mount", "rotational_damping_Nm_s_per_rad"): (0.0, 1e5),
     ("solver", "end_time_s"): (1e-6, 1e4),
     ("solver", "step_size_s"): (1e-9, 1e-2),
     ("solver", "output_period_s"): (1e-9, 1e3),
@@ -259,6 +276,9 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
                 "rolling_torque_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad", "wheel_radius_mm"),
     "drag": ("gear", "constant_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad", "reference"),
     "shift": ("time_s", "engaged"),
+    "housing": ("kind", "bearings", "mass_kg", "inertia_kg_m2", "centre_mm", "mount"),
+    "housing_mount": ("name", "position_mm", "stiffness_N_per_m", "damping_N_s_per_m",
+                      "rotational_stiffness_Nm_per_rad", "rotational_damping_Nm_s_per_rad"),
     "solver": ("end_time_s", "step_size_s", "output_period_s", "integrator", "spectral_radius",
                "newton_tolerance", "mesh_size_mm", "fixed_interface_modes", "fixed_interface_cutoff_hz",
                "modal_formulation", "max_segment_length_mm", "shear_coefficient"),
@@ -675,8 +695,11 @@ class _Loader:
                   if "clutch" in data else None)
         manoeuvre = Manoeuvre(engine=engine, load=load, drags=drags, shifts=shifts, clutch=clutch,
                               vehicle=vehicle)
-        return Case(name=name, description=description, gearbox=gearbox, manoeuvre=manoeuvre,
+        case = Case(name=name, description=description, gearbox=gearbox, manoeuvre=manoeuvre,
                     solver=solver, source=None)
+        if "housing" in data:
+            case = on_housing(case, self._read_housing(_Table(self, data["housing"], "housing", "housing"), gearbox))
+        return case
 
     def _unique(self, kind: str, items: list) -> list:
         seen: dict[str, int] = {}
@@ -1192,6 +1215,80 @@ class _Loader:
             viscous=t.number("viscous_Nm_s_per_rad", d.viscous, check=_ge(0)),
             wheel_radius=t.number("wheel_radius_mm", None, check=_gt(0), what="rolling radius of the wheels [mm]"),
         )
+
+    # -------------------------------------------------------------- [housing]
+    def _read_housing(self, t: _Table, gearbox: Gearbox) -> Housing:
+        kind = t.string("kind", what='the kind of housing: "rigid"')
+        if kind in RESERVED_KINDS:
+            t.fail("kind", f'kind = "{kind}" (a finite-element housing) is not available yet; '
+                           'use kind = "rigid" (a rigid housing on elastic mounts) or leave out [housing]')
+        if kind not in HOUSING_KINDS:
+            opts = " | ".join(f'"{c}"' for c in HOUSING_KINDS + RESERVED_KINDS)
+            t.fail("kind", f"must be one of {opts}, got {kind!r}")
+        names = [b.name for b in gearbox.bearings]
+        listed = t.strings("bearings", names, what="names of the bearings on the housing")
+        if not listed:
+            t.fail("bearings", "the housing carries no bearing: list at least one, or leave out [housing]")
+        for j, name in enumerate(listed):
+            if name not in names:
+                close = difflib.get_close_matches(name, names, n=1, cutoff=0.6)
+                hint = f"; did you mean {close[0]!r}?" if close else ""
+                self.fail(f"{t.field('bearings')}[{j}]", f"unknown bearing {name!r}{hint} "
+                                                        f"(known: {', '.join(map(repr, names)) or 'none defined'})")
+            if listed.index(name) != j:
+                self.fail(f"{t.field('bearings')}[{j}]", f"bearing {name!r} is listed twice")
+        mass = t.number("mass_kg", check=_gt(0), what="mass of the housing [kg]")
+        inertia = self._triple(t, "inertia_kg_m2", _MISSING, _gt(0),
+                               "[Ixx, Iyy, Izz] about the centre of mass [kg·m²]")
+        centre = self._triple(t, "centre_mm", _MISSING, None, "[x, y, z] of the centre of mass [mm]")
+        raws = t.array("mount", [], what="[[housing.mount]] items: the housing's mounts to ground")
+        if not raws:
+            t.fail("mount", "a housing needs mounts: without any it floats free (its six rigid-body motions "
+                            "have no stiffness to ground); add [[housing.mount]] items")
+        mounts: list[HousingMount] = []
+        for i, raw in enumerate(raws):
+            if not isinstance(raw, dict):
+                self.fail(f"{t.field('mount')}[{i}]", f"expected a table ([[housing.mount]]), got {_type_name(raw)}")
+            mt = _Table(self, raw, _item(t.field("mount"), i, raw), "housing_mount")
+            mounts.append(HousingMount(
+                name=mt.name(),
+                position=self._triple(mt, "position_mm", _MISSING, None, "[x, y, z] of the mount [mm]"),
+                stiffness=self._triple(mt, "stiffness_N_per_m", _MISSING, _ge(0), "[kx, ky, kz] to ground [N/m]"),
+                damping=self._triple(mt, "damping_N_s_per_m", (0.0,) * 3, _ge(0), "[cx, cy, cz] [N·s/m]"),
+                rotational_stiffness=self._triple(mt, "rotational_stiffness_Nm_per_rad", (0.0,) * 3, _ge(0),
+                                                  "[about x, y, z] [N·m/rad]"),
+                rotational_damping=self._triple(mt, "rotational_damping_Nm_s_per_rad", (0.0,) * 3, _ge(0),
+                                                "[about x, y, z] [N·m·s/rad]")))
+            if mounts[-1].name in names:
+                mt.fail("name", f"mount name {mounts[-1].name!r} is also a bearing's; the housing's seats "
+                                "and mounts share one name space (channels housing/mount/<name>)")
+        self._unique(t.field("mount"), mounts)
+        housing = Housing(kind=kind, mass=mass, inertia=inertia, centre=centre, mounts=tuple(mounts),
+                          bearings=tuple(listed))
+        free = free_directions(housing)
+        if free:
+            t.fail("mount", f"the mounts leave the housing free to move ({', '.join(free)}): their "
+                            "stiffness to ground must hold all six rigid-body motions")
+        return housing
+
+    def _triple(self, t: _Table, key: str, default: Any, check: Check | None, what: str):
+        """Three numbers [a, b, c] in SI (the key's unit), each finite, checked and plausible."""
+        raw = t.array(key, default, what=what)
+        if raw is default and default is not _MISSING:
+            return tuple(default)
+        if len(raw) != 3:
+            t.fail(key, f"expected three numbers {what}, got {len(raw)} entries")
+        factor, unit = _unit_of(key)
+        out = []
+        for j, v in enumerate(raw):
+            field = f"{t.field(key)}[{j}]"
+            x = self.finite(field, v)
+            reason = check(x, unit) if check is not None else None
+            if reason:
+                self.fail(field, reason)
+            self.plausible(field, t.kind, key, x)
+            out.append(x * factor)
+        return tuple(out)
 
     # -------------------------------------------------------------- [load]
     def _read_load(self, t: _Table, shaft_by: dict) -> LoadTorque:

@@ -35,6 +35,7 @@ NESTED: dict[tuple[str, str], str] = {
     ("shaft", "sections"): "shaft_section",
     ("gear", "bushing"): "bushing",
     ("mesh", "impact"): "impact",
+    ("housing", "mount"): "housing_mount",
 }
 #: sub-tables documented in their own short table: key | unit | default | rule
 _SHORT = ("bushing", "impact")

@@ -10,6 +10,7 @@ import pytest
 
 from flexgear.errors import CaseError
 from flexgear.model.case import PLAUSIBLE, loads_case, plausible_text
+from flexgear.model.case_fields import NESTED
 
 ROOT = Path(__file__).resolve().parents[2]
 DOC = ROOT / "docs" / "case-format.md"
@@ -29,8 +30,9 @@ def documented_rows() -> dict[tuple[str, str], str]:
         row = re.match(r"\| `([\w\[\].]+)` \|", line)
         if row and kind:
             key, k = row.group(1), kind
-            if key.startswith("sections[i]."):
-                k, key = "shaft_section", key.split(".", 1)[1]
+            if "[i]." in key:  # a nested array of tables: sections[i].x of a shaft, mount[i].x of the housing
+                parent, key = key.split("[i].", 1)
+                k = NESTED[(kind, parent)]
             rows[(k, key)] = line
     return rows
 

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from flexgear.builders.parts.supports import BearingConnection
+from flexgear.builders.parts.supports import BearingConnection, add_linear_coupling, node_sizes
 from flexgear.builders.parts.symbolic import compile_user_function, esym
 
 __all__ = ["ClearanceSupport", "ClearanceConnection", "clearance_force", "CLEARANCE"]
@@ -70,12 +70,6 @@ class ClearanceConnection(BearingConnection):
     keep: tuple = ()  # the compiled law (its expression tree must stay alive)
 
 
-def _node_sizes(mbs, nodes) -> list[int]:
-    import exudyn
-    return [len(mbs.GetNodeOutput(n, exudyn.OutputVariableType.Coordinates,
-                                  configuration=exudyn.ConfigurationType.Reference)) for n in nodes]
-
-
 class ClearanceSupport:
     """Ground, through a radial clearance (module docstring)."""
 
@@ -85,7 +79,7 @@ class ClearanceSupport:
         from exudyn.itemInterface import MarkerNodeCoordinates, NodeGenericODE2, ObjectConnectorCoordinateVector
         from exudyn.itemInterface import ObjectGenericODE2
         nodes = list(shaft_nodes)
-        sizes = _node_sizes(mbs, nodes)
+        sizes = node_sizes(mbs, nodes)
         m = np.asarray(point_map, float)
         starts = np.cumsum([0] + sizes[:-1])
         blocks = [m[:, s:s + n] for s, n in zip(starts, sizes)]
@@ -94,10 +88,6 @@ class ClearanceSupport:
         k_lin, c_lin = np.array(k, float), np.array(c, float)
         k_lin[radial, :] = k_lin[:, radial] = 0.0
         c_lin[radial, :] = c_lin[:, radial] = 0.0
-        if np.any(k_lin) or np.any(c_lin):
-            mbs.AddObject(ObjectGenericODE2(name=f"{bearing.name}_linear", nodeNumbers=nodes,
-                                            massMatrix=np.zeros((m.shape[1], m.shape[1])),
-                                            stiffnessMatrix=m.T @ k_lin @ m, dampingMatrix=m.T @ c_lin @ m))
         # (2) auxiliary (e_x, e_y) per node that the radial rows touch
         touched = [j for j, b in enumerate(blocks) if np.any(b[radial])]
         if len(touched) > MAX_NODES:
@@ -141,13 +131,12 @@ class ClearanceSupport:
             mbs.AddObject(ObjectGenericODE2(name=f"{bearing.name}_clearance", nodeNumbers=aux_nodes,
                                             massMatrix=zeros, stiffnessMatrix=zeros, dampingMatrix=zeros,
                                             forceUserFunction=func))
-        kp, dp = (k_lin @ m)[:3], (c_lin @ m)[:3]
+        linear_force = (add_linear_coupling(mbs, f"{bearing.name}_linear", nodes, m, k_lin, c_lin)
+                        if np.any(k_lin) or np.any(c_lin) else lambda r: np.zeros((r.time.size, 3)))
         aux_t = tuple(aux_nodes)
 
         def force(r):
-            q = np.hstack([r.q[n] for n in nodes])
-            v = np.hstack([r.v[n] for n in nodes])
-            out = np.column_stack([q @ kp[a] + v @ dp[a] for a in range(3)])
+            out = linear_force(r)
             if aux_t:
                 ex = sum(r.q[a][:, 0] for a in aux_t)
                 ey = sum(r.q[a][:, 1] for a in aux_t)

@@ -52,6 +52,49 @@ def _stacked(r, nodes, key):
     return np.hstack([(r.q if key == "q" else r.v)[n] for n in nodes])
 
 
+def coupling_force(nodes: list[int], g: np.ndarray, k: np.ndarray, c: np.ndarray) -> Callable:
+    """force(r) -> (n_samples, 3): the translational part of k g q + c g q̇ [N], q the
+    stacked recorded coordinates of ``nodes`` (g: 6 × their coordinates)."""
+    kp, dp = (k @ g)[:3], (c @ g)[:3]
+    nodes = list(nodes)
+
+    def force(r):
+        q, v = _stacked(r, nodes, "q"), _stacked(r, nodes, "v")
+        return np.column_stack([q @ kp[a] + v @ dp[a] for a in range(3)])
+    return force
+
+
+def add_linear_coupling(mbs, name: str, nodes: list[int], g: np.ndarray, k: np.ndarray,
+                        c: np.ndarray) -> Callable:
+    """A spring-damper k, c (6 × 6) on the relative motion g q ([u; θ], g: 6 × the
+    stacked coordinates of ``nodes``) as one constant massless ObjectGenericODE2,
+    stiffness gᵀ k g and damping gᵀ c g (the virtual work of the spring force
+    k g q over the virtual displacement g δq); returns :func:`coupling_force`."""
+    from exudyn.itemInterface import ObjectGenericODE2
+    nodes, g = touched(mbs, nodes, np.asarray(g, float))
+    n = g.shape[1]
+    mbs.AddObject(ObjectGenericODE2(name=name, nodeNumbers=nodes, massMatrix=np.zeros((n, n)),
+                                    stiffnessMatrix=g.T @ k @ g, dampingMatrix=g.T @ c @ g))
+    return coupling_force(nodes, g, k, c)
+
+
+def node_sizes(mbs, nodes) -> list[int]:
+    """Number of coordinates of each of ``nodes``."""
+    import exudyn
+    return [len(mbs.GetNodeOutput(n, exudyn.OutputVariableType.Coordinates,
+                                  configuration=exudyn.ConfigurationType.Reference)) for n in nodes]
+
+
+def touched(mbs, nodes, g: np.ndarray) -> tuple[list[int], np.ndarray]:
+    """``nodes`` and the columns of ``g`` without the nodes whose columns are all zero
+    (a bearing map touches one or two of a shaft's stations: a smaller object)."""
+    sizes = node_sizes(mbs, nodes)
+    starts = np.cumsum([0] + sizes[:-1])
+    keep = [j for j, (s, n) in enumerate(zip(starts, sizes)) if np.any(g[:, s:s + n])]
+    cols = np.concatenate([np.arange(starts[j], starts[j] + sizes[j]) for j in keep]) if keep else np.zeros(0, int)
+    return [int(nodes[j]) for j in keep], g[:, cols]
+
+
 class GroundSupport:
     """The housing as ground: the spring is in the shaft's matrices; the force on
     the housing is k m q + c m q̇ (translations)."""
@@ -59,13 +102,7 @@ class GroundSupport:
     grounded = True
 
     def connect(self, mbs, bearing, k, c, shaft_nodes, point_map) -> BearingConnection:
-        kp, dp = (k @ point_map)[:3], (c @ point_map)[:3]
-        nodes = list(shaft_nodes)
-
-        def force(r):
-            q, v = _stacked(r, nodes, "q"), _stacked(r, nodes, "v")
-            return np.column_stack([q @ kp[a] + v @ dp[a] for a in range(3)])
-        return BearingConnection(bearing.name, force)
+        return BearingConnection(bearing.name, coupling_force(shaft_nodes, point_map, k, c))
 
 
 GROUND = GroundSupport()

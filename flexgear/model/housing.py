@@ -1,0 +1,113 @@
+"""The gearbox housing that bearings sit on (the case's optional ``[housing]``), SI.
+
+Without a ``[housing]`` every bearing acts against ground (a rigid housing fixed in
+space). With one, the bearings it lists (all by default) act against the housing
+instead, and the housing sits on its mounts, spring-dampers to ground
+(builders/parts/housing_support.py builds it). Kinds:
+
+* ``"rigid"``: one rigid body (mass, principal inertias about its centre of mass
+  along x, y, z) on elastic mounts — an elastically mounted housing whose own
+  deformation is left out.
+* ``"box"``, ``"mesh_file"``: a flexible (finite-element) housing; reserved, the
+  loader refuses them for now.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+HOUSING_KINDS = ("rigid",)
+#: kinds the case format reserves for the finite-element housing (refused for now)
+RESERVED_KINDS = ("box", "mesh_file")
+#: the support name of the bearings on the housing (``Bearing.support``)
+SUPPORT_NAME = "housing"
+
+
+@dataclass(frozen=True)
+class HousingMount:
+    """One mount: a spring-damper from the housing at ``position`` [m] to ground.
+
+    stiffness [N/m], damping [N·s/m]: along x, y, z; rotational_stiffness
+    [N·m/rad], rotational_damping [N·m·s/rad]: about x, y, z (0: a point mount)."""
+
+    name: str
+    position: tuple[float, float, float]
+    stiffness: tuple[float, float, float]
+    damping: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rotational_stiffness: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rotational_damping: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Housing:
+    """kind (:data:`HOUSING_KINDS`); mass [kg], inertia [kg·m²] (principal, about
+    ``centre`` [m], the centre of mass, axes along x, y, z); mounts; bearings: the
+    names of the bearings on the housing."""
+
+    kind: str
+    mass: float
+    inertia: tuple[float, float, float]
+    centre: tuple[float, float, float]
+    mounts: tuple[HousingMount, ...]
+    bearings: tuple[str, ...]
+
+
+def on_housing(case, housing: Housing):
+    """``case`` with ``housing`` and the bearings it lists on the support
+    :data:`SUPPORT_NAME` (the others unchanged)."""
+    gb = case.gearbox
+    listed = set(housing.bearings)
+    bearings = tuple(replace(b, support=SUPPORT_NAME) if b.name in listed else b for b in gb.bearings)
+    return replace(case, gearbox=replace(gb, bearings=bearings), housing=housing)
+
+
+def skew(a) -> np.ndarray:
+    """The cross-product matrix: skew(a) @ b = a × b."""
+    x, y, z = a
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+def rigid_point_map(point, centre) -> np.ndarray:
+    """6 × 6 S: a rigid body's motion [u; θ] at ``point`` from its translation u_c and
+    small rotation θ about ``centre`` (all global axes, [m], [rad]).
+
+    u_p = u_c + θ × (p − c) = u_c − skew(p − c) θ, θ_p = θ, so
+    S = [[I, −skew(p − c)], [0, I]] — the small-rotation limit of the rigid-body
+    displacement field (A. A. Shabana, *Dynamics of Multibody Systems*, 3rd ed.,
+    2005, ch. 2, the displacement of a point of a rigid body, r_p = R + A ū_p, with
+    A ≈ I + skew(θ) for small θ).
+    """
+    s = np.eye(6)
+    s[:3, 3:] = -skew(np.asarray(point, float) - np.asarray(centre, float))
+    return s
+
+
+def mount_matrices(mount: HousingMount) -> tuple[np.ndarray, np.ndarray]:
+    """(6 × 6 stiffness, 6 × 6 damping) of ``mount`` at its point: diagonal,
+    [k_x, k_y, k_z, k_θx, k_θy, k_θz] and likewise for the damping."""
+    k = np.diag(np.concatenate([mount.stiffness, mount.rotational_stiffness]))
+    c = np.diag(np.concatenate([mount.damping, mount.rotational_damping]))
+    return k, c
+
+
+_MOTIONS = ("translation along x", "translation along y", "translation along z",
+            "rotation about x", "rotation about y", "rotation about z")
+
+
+def free_directions(housing: Housing, rel: float = 1e-9) -> list[str]:
+    """The rigid-body motions of ``housing`` that its mounts do not hold: the null
+    space of K = Σ_m S_mᵀ k_m S_m (about the centre; S_m :func:`rigid_point_map`),
+    each named by its largest coordinate (lengths scaled by the mounts' spread so
+    rotations and translations compare). Empty when K is positive definite."""
+    c = np.asarray(housing.centre, float)
+    arm = max([np.linalg.norm(np.asarray(m.position) - c) for m in housing.mounts] + [1e-3])
+    scale = np.diag([1.0, 1.0, 1.0, arm, arm, arm])  # θ in units of the arm: K's blocks comparable
+    K = np.zeros((6, 6))
+    for m in housing.mounts:
+        s = rigid_point_map(m.position, c) @ np.linalg.inv(scale)
+        K += s.T @ mount_matrices(m)[0] @ s
+    w, v = np.linalg.eigh(K)
+    top = max(w.max(), 0.0)
+    free = [_MOTIONS[int(np.argmax(np.abs(v[:, i])))] for i in range(6) if w[i] <= rel * top]
+    return list(dict.fromkeys(free))
