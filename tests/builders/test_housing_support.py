@@ -252,3 +252,20 @@ def test_mounts_that_leave_a_motion_free_are_refused():
     with pytest.raises(CaseError) as info:
         loads_case(text)
     assert info.value.field == "housing.mount" and "translation along x" in info.value.reason
+
+
+def test_the_builders_put_the_case_housing_in_or_keep_ground():
+    """The rigid model builds the case's housing (one 6-coordinate node, recorded,
+    its mount channels); the torsional model keeps the bearings on rigid ground (no
+    housing node, no mount channels, the quasi-static bearing channels)."""
+    from flexgear.builders.rigid import RigidBuilder
+    from flexgear.builders.torsional import TorsionalBuilder
+    case = _case()
+    case = on_housing(case, _housing(case))
+    rigid = RigidBuilder().build(case)
+    node = rigid.handles.bearings["input_0"].nodes[0]
+    assert node in rigid.sensors and rigid.info["housing"]["coordinates"] == 6
+    assert {f"housing/mount/m{i}/{a}" for i in range(4) for a in "xyz"} <= set(rigid.channels)
+    torsional = TorsionalBuilder().build(case)
+    assert "housing" not in torsional.info and not any(k.startswith("housing/") for k in torsional.channels)
+    assert "bearing/input_0/x" in torsional.channels
