@@ -197,7 +197,7 @@ class Bearing:
     interface over which the modal model ties the bearing to the shaft (None: the
     modal model's default). support: what the bearing connects the shaft to, a
     name the builder maps to a support (builders/parts/supports.py; "ground": the
-    housing as ground).
+    housing as ground; "housing": the case's ``[housing]``, model/housing.py).
     """
 
     name: str
