@@ -32,7 +32,8 @@ import numpy as np
 
 from flexgear.analysis.fatigue import SNCurve, miner_damage, rainflow_cycles
 
-__all__ = ["SectionLife", "section_life", "sections_info", "duty_info", "STRESS_CHANNELS", "BELOW_KNEE"]
+__all__ = ["SectionLife", "section_life", "section_lives", "sections_info", "duty_info", "STRESS_CHANNELS",
+           "BELOW_KNEE"]
 
 #: ``--stress`` choice -> the section channel
 STRESS_CHANNELS = {"von_mises": "von_mises", "shear": "shear_stress"}
@@ -226,3 +227,27 @@ def section_life(result, section: str, ultimate: float | None = None, stress: st
                        cycles=float(cycles.total), max_amplitude=float(np.max(cycles.amplitude, initial=0.0)),
                        bins=bins, blocks=blocks, curve=curve, ultimate=ultimate, survival=survival,
                        mean_correction=dmg.mean_correction, below_knee=below_knee, distance_m=distance, km=km)
+
+
+def section_lives(result) -> dict[str, dict]:
+    """The life of every section in ``result.info["sections"]`` with the defaults of
+    :func:`section_life` (von Mises, Goodman, no damage below the knee, median curve,
+    the whole run), for a run's summary: damage, life [h] and [km] (None when
+    infinite or unknown), largest amplitude [Pa]; ``{"skipped": reason}`` for a section
+    without a tensile strength or channels. ``flexgear fatigue`` gives the other options."""
+    out = {}
+    for name, sec in (result.info.get("sections") or {}).items():
+        if sec.get("tensile_strength_Pa") is None:
+            out[name] = {"skipped": "its shaft material has no tensile_strength_MPa"}
+            continue
+        if result.samples < 2 or f"section/{name}/von_mises" not in result.channels:
+            out[name] = {"skipped": f"the {result.model} model writes no section channels"
+                         if result.samples >= 2 else "fewer than two samples"}
+            continue
+        life = section_life(result, name)
+        finite = math.isfinite(life.life_s)
+        out[name] = {"channel": life.channel, "damage": life.damage, "max_amplitude_Pa": life.max_amplitude,
+                     "life_h": life.life_hours if finite else None,
+                     "km": life.km if finite and life.km is not None else None,
+                     "infinite": not finite, "options": "von Mises, Goodman, knee (no damage below), median"}
+    return out

@@ -197,9 +197,11 @@ def run_model(case: Case, model: str, out: str | Path, end_time: float | None = 
     info["case"] = case.name
     info["case_file"] = str(case.source) if case.source else None
     if case.gearbox.sections:
-        from flexgear.analysis.section_fatigue import duty_info, sections_info
+        from flexgear.analysis.section_fatigue import duty_info, section_lives, sections_info
         info["sections"] = sections_info(case)
         info["duty"] = duty_info(case)
+        info["fatigue"] = section_lives(Result(model=result.model, time=result.time, channels=result.channels,
+                                               units=result.units, info=info))
     result = Result(model=result.model, time=result.time, channels=result.channels,
                     units=result.units, info=info)
     save_result(result, folder)

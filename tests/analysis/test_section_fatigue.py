@@ -106,3 +106,19 @@ def test_without_a_strength_the_error_says_where_to_give_it(tmp_path, capsys):
     folder, _ = _result(tmp_path, 600e6)
     assert cli.main(["fatigue", str(folder), "--section", "root"]) == 2
     assert "tensile_strength_MPa" in capsys.readouterr().err
+
+
+def test_the_run_summary_holds_each_sections_life(tmp_path):
+    """flexgear run writes the life of every [[section]] into summary.json: the hand
+    value of Miner's rule of the test above for a 600 MPa history, none for a section
+    whose material has no tensile strength."""
+    from flexgear.analysis.section_fatigue import section_lives
+    t = np.arange(0.0, 2.0 + 1e-12, 1e-4)
+    stress = 600e6 * np.cos(2 * np.pi * t / 0.01)
+    ch = {"section/root/von_mises": stress, "section/weak/von_mises": stress}
+    info = {"sections": {"root": {"tensile_strength_Pa": 1000e6}, "weak": {"tensile_strength_Pa": None}}}
+    r = Result(model="equivalent", time=t, channels=ch, units={k: "Pa" for k in ch}, info=info)
+    lives = section_lives(r)
+    k = 3.0 / math.log10(900.0 / 500.0)
+    assert lives["root"]["damage"] == pytest.approx(200.0 / (1e3 * (600.0 / 900.0) ** (-k)), rel=5e-3)
+    assert "tensile_strength_MPa" in lives["weak"]["skipped"]
