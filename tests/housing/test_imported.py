@@ -72,8 +72,26 @@ def test_gmsh_file_with_physical_groups(housing, reference, tmp_path):
         np.testing.assert_allclose(mesh.centre(f.name), housing.pad_centre(f), rtol=0, atol=1e-12)
     again = read_housing(path, {n: n for n in SEATS}, {n: n for n in MOUNTS}, centres=centres)
     assert again.content_hash == mesh.content_hash and again.fe.key == mesh.fe.key
+    old_format = _as_msh22(path, tmp_path / "housing22.msh")  # physical names, no cell sets in meshio
+    legacy = read_housing(old_format, {n: n for n in SEATS}, {n: n for n in MOUNTS}, centres=centres)
+    _same_sets(legacy, reference[0], SEATS + MOUNTS, None)
     with pytest.raises(ValueError, match="no node set 'nope'"):
         read_housing(path, {"a": "nope"})
+
+
+def _as_msh22(path, out):
+    """The .msh file rewritten by gmsh in the legacy format 2.2."""
+    import gmsh
+
+    gmsh.initialize(readConfigFiles=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.open(str(path))
+        gmsh.option.setNumber("Mesh.MshFileVersion", 2.2)
+        gmsh.write(str(out))
+    finally:
+        gmsh.finalize()
+    return out
 
 
 def _meshio_copy(reference, **sets):
