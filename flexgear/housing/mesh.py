@@ -52,7 +52,7 @@ from flexgear.housing.geometry import AXIS_OF_WALL, IN_PLANE, BoxHousing, Housin
 from flexgear.housing.housing_mesh import MOUNT, SEAT, SURFACE, HousingMesh
 
 __all__ = [
-    "DEFAULT_WALL_ELEMENTS",
+    "DEFAULT_SIZE_PER_WALL",
     "HOUSING_MESH_FORMAT",
     "default_mesh_size",
     "estimate_housing_mesh",
@@ -68,7 +68,7 @@ _log = logging.getLogger(__name__)
 HOUSING_MESH_FORMAT = "flexgear.housing-mesh/1"
 
 #: Default element size = wall thickness × this (see :func:`default_mesh_size`).
-DEFAULT_WALL_ELEMENTS = 1.5
+DEFAULT_SIZE_PER_WALL = 1.5
 
 _GMSH_OPTIONS = {
     "General.Terminal": 0,
@@ -281,8 +281,18 @@ def _node_sets(gmsh, index, tags: dict[tuple[str, str], list[int]]) -> dict[tupl
 # 3. Size, cost, key
 # --------------------------------------------------------------------------- #
 def default_mesh_size(h: BoxHousing) -> float:
-    """Default element size [m]: :data:`DEFAULT_WALL_ELEMENTS` × the wall thickness."""
-    return DEFAULT_WALL_ELEMENTS * h.wall_thickness
+    """Default element size [m]: :data:`DEFAULT_SIZE_PER_WALL` × the wall thickness.
+
+    A housing converges more slowly than a plain plate (the walls' joints and the
+    bosses' edges are re-entrant corners). Measured on the test housing of
+    tests/housing (6 mm walls), lowest free-free mode at h = 3 / 2 / 1.5 / 1 wall
+    thicknesses (25k / 50k / 87k / 190k DOF): 1395.4 / 1361.4 / 1347.8 / 1337.4 Hz,
+    the next nine alike (+4.3 / +1.8 / +0.8 % above h = 1 wall); a fit
+    f(h) = f₀ + C h^p through the four gives p = 1.7 and f₀ = 1326.6 Hz, i.e.
+    +1.6 % at the default, +0.8 % at one wall thickness, +5.2 % at three. Choose the size for the band of interest and
+    the DOF the reduction can afford (benchmarks/housing_reduction.py).
+    """
+    return DEFAULT_SIZE_PER_WALL * h.wall_thickness
 
 
 def _resolve_size(h: BoxHousing, mesh_size: float | None) -> float:
