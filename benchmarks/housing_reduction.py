@@ -17,6 +17,18 @@ floor (benchmarks/floor.py), measured in the same run.
 BLAS threads: the sparse LU (SuperLU) and ARPACK call BLAS on small blocks; on
 a shared machine a multi-threaded BLAS competing for the cores makes them
 slower, so this sets ``OPENBLAS_NUM_THREADS`` (default 1) before numpy loads.
+
+Measured on the 2-core development machine (load average 2.4 → 2.8, others'
+jobs running): element size 11.64 mm, 196,527 DOF (estimated 200,000), 32,863
+Tet10; mesh 1.7 s, assemble 3.6 s, reduce 130.0 s (49 fixed-interface modes
+below 4 kHz kept of 80 computed; reduced model 97 DOF), total 135.3 s — over the
+60 s target; peak memory 3.97 GiB; free-free check 78.9 s (reduced +0.02 …
++0.19 % above the full model up to 875 Hz); Exudyn's 1-DOF floor 0.529 µs/step.
+Where the reduction's time goes (cProfile, same housing): SuperLU's
+factorisation of the constrained interior (the RBE3 averages as Lagrange
+multipliers, threshold pivoting) 57 s, 215 SuperLU solves inside ARPACK's
+shift-invert Lanczos 51 s (84 eigenpairs asked for 80 modes), ARPACK itself 8 s,
+the shafts' mode-share fits 4.5 s.
 """
 from __future__ import annotations
 

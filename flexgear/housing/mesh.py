@@ -344,14 +344,18 @@ def _measures(h: BoxHousing) -> tuple[float, float, float]:
 _NODES_PER_VOLUME = 1.0
 _NODES_PER_AREA = 6.3
 _NODES_PER_LENGTH = 7.0
-_BYTES_PER_DOF = 24.0e3
+# Peak memory of meshing, assembling and reducing, per DOF, interpreter included:
+# 0.61 GiB at 31.7k DOF (39 modes), 3.97 GiB at 196.5k DOF (49 modes), i.e. 20.6 and
+# 21.2 kB/DOF (benchmarks/housing_reduction.py).
+_BYTES_PER_DOF = 21.0e3
 
 
 def estimate_housing_mesh(h: BoxHousing, mesh_size: float | None = None) -> MeshEstimate:
     """Node, DOF and memory estimate of :func:`mesh_housing`'s mesh, without gmsh.
 
     ``n_nodes ≈ a V/h³ + b S/h² + c C/h`` with the housing's volume V, surface
-    S and edge length C (:func:`_measures`) and the constants above; raises
+    S and edge length C (:func:`_measures`) and the constants above; memory
+    ≈ 21 kB per DOF (meshing, assembling and reducing). Raises
     :class:`~flexgear.housing.geometry.HousingGeometryError` (field
     ``mesh_size``) for a size gmsh cannot mesh.
     """

@@ -54,7 +54,7 @@ housing of tests/housing/test_reduction.py (0.20 × 0.16 × 0.12 m, 6 mm walls,
 three bosses, two feet; free-free modes from 1.38 kHz) at h = 15 mm (34k DOF)
 and 11 mm (60k DOF), cutoffs 6 / 9 / 12 kHz (13–55 fixed-interface modes): the
 reduced free-free frequencies below a quarter of the cutoff are at most
-+0.37 % above the full model's, below a third +0.77 %, below half +1.9 %, just
++0.38 % above the full model's, below a third +0.80 %, below half +1.9 %, just
 below the cutoff up to +12 %. :data:`BAND_FRACTION` is that quarter:
 :func:`cutoff_for_band` gives the cutoff for a band of interest.
 """
@@ -97,7 +97,7 @@ DEFAULT_MAX_MODES = 40
 #: A mode this close (relative, in Hz) above the last kept one is kept too.
 GROUP_RTOL = 2e-3
 #: The free-free modes below this fraction of the cutoff are within 0.5 % of the
-#: full model's (module docstring: measured ≤ 0.37 %).
+#: full model's (module docstring: measured ≤ 0.38 %).
 BAND_FRACTION = 0.25
 _BASIS_KEY = "flexgear.housing-basis/1"
 

@@ -47,7 +47,7 @@ def test_reduced_free_free_frequencies_against_the_full_model(model):
     quarter of the cutoff (3 kHz: the six lowest elastic modes, 1.40 … 2.70 kHz)
     within 0.5 %. Measured +0.072 / +0.274 / +0.160 / +0.099 / +0.109 / +0.329 %;
     closer to the cutoff the reduced model is further off (flexgear.housing.reduction's
-    docstring: up to +1.7 % below half of it)."""
+    docstring: up to +1.9 % below half of it)."""
     mesh, K, M, basis, shapes = model
     assert basis.n_modes == kept_modes(basis.fixed_interface_hz, CUTOFF) >= 50
     assert basis.fixed_interface_hz[-1] < CUTOFF * (1 + reduction.GROUP_RTOL)
