@@ -15,8 +15,11 @@ PAIR = ROOT / "cases" / "single_pair_rattle.toml"
 
 
 def test_ctrl_c_keeps_the_finished_points_and_resume_runs_the_rest(tmp_path):
+    # 3 s per point (~1 s of wall each): on a loaded host the sweep's main process can
+    # lag its worker, and with 1 s points all six had finished before the first
+    # summary was seen (the interrupt then came too late: exit 0)
     study = tmp_path / "pair_study.toml"
-    study.write_text(f'[study]\nname = "pair"\ncase = "{PAIR}"\nend_time_s = 1.0\nsettle_time_s = 0.1\n'
+    study.write_text(f'[study]\nname = "pair"\ncase = "{PAIR}"\nend_time_s = 3.0\nsettle_time_s = 0.1\n'
                      '[[axis]]\nname = "speed_rpm"\nfield = "engine.mean_speed_rpm"\n'
                      'values = [1500.0, 1750.0, 2000.0, 2250.0, 2500.0, 2750.0]\n')
     out = tmp_path / "out"
