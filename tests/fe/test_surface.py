@@ -28,32 +28,15 @@ R_SPHERE = 0.05
 
 
 def _gmsh_tet10(add_geometry, h: float) -> tuple[np.ndarray, np.ndarray]:
-    """Nodes and Tet10 elements (gmsh order) of one OpenCASCADE solid."""
-    gmsh.initialize(readConfigFiles=False, interruptible=False)
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.model.add("surface-test")
-        add_geometry(gmsh.model.occ)
-        gmsh.model.occ.synchronize()
-        gmsh.option.setNumber("Mesh.MeshSizeMax", h)
-        gmsh.option.setNumber("Mesh.MeshSizeMin", 0.0)
-        gmsh.option.setNumber("Mesh.MeshSizeFromCurvature", 0)
-        gmsh.option.setNumber("Mesh.RandomSeed", 1)
-        gmsh.model.mesh.generate(3)
-        gmsh.model.mesh.setOrder(2)
-        tags, coords, _ = gmsh.model.mesh.getNodes()
-        _, enodes = gmsh.model.mesh.getElementsByType(11)
-        tags = np.asarray(tags, dtype=np.int64)
-        coords = np.asarray(coords, dtype=float).reshape(-1, 3)
-        enodes = np.asarray(enodes, dtype=np.int64).reshape(-1, 10)
-        lookup = np.full(tags.max() + 1, -1, dtype=np.int64)
-        lookup[tags] = np.arange(tags.size)
-        used = np.unique(enodes)
-        new = np.full(tags.size, -1, dtype=np.int64)
-        new[lookup[used]] = np.arange(used.size)
-        return coords[lookup[used]], new[lookup[enodes]]
-    finally:
-        gmsh.finalize()
+    """Nodes and Tet10 elements (gmsh order) of one OpenCASCADE solid
+    (flexgear.housing.mesh.occ_tet10)."""
+    from flexgear.housing.mesh import occ_tet10
+
+    def build(g):
+        add_geometry(g.model.occ)
+        g.model.occ.synchronize()
+    nodes, elements, _ = occ_tet10(build, h, "surface-test")
+    return nodes, elements
 
 
 @pytest.fixture(scope="module")
