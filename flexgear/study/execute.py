@@ -158,11 +158,11 @@ def sweep(study: Study, out: str | os.PathLike, workers: int | None = None, sche
             figures = impulse_figures(table, roles, out, metric=roles.get("metric", "mean_impulse_Ns")) \
                 + rattle_index_heatmaps(table, roles, out)
         if study.fatigue is not None:
-            from flexgear.study.fatigue import life_figure
+            from flexgear.study.fatigue_report import life_figure
             life = life_figure(table, out, study=study.name)
             figures += [life] if life is not None else []
         if roles.get("spectra"):
-            from flexgear.study.spectra import spectra_figure
+            from flexgear.study.figures import spectra_figure
             spectra = spectra_figure(summaries, points, roles["spectra"], out, study=study.name)
             figures += [spectra] if spectra is not None else []
         write_report(table, meta, out, figures)

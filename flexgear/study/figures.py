@@ -426,3 +426,37 @@ def study_figures(df: pd.DataFrame, meta: dict, out_dir: str | Path) -> list[Pat
     study = meta.get("name")
     return (impulse_figures(df, roles, out_dir, study=study)
             + rattle_index_heatmaps(df, roles, out_dir, study=study))
+
+
+# --------------------------------------------------------------------------- #
+# per-point spectra ([report] spectra; flexgear/study/spectra.py)
+# --------------------------------------------------------------------------- #
+def spectra_figure(summaries: dict, points, channels, out_dir: str | Path, study: str | None = None) -> Path | None:
+    """``spectra.png``: a panel per channel (log amplitude against frequency), a line
+    per completed point labelled by its axis values (and model)."""
+    fig = _figure(10.0, 3.2 * len(channels))
+    axes = fig.subplots(len(channels), 1, squeeze=False)[:, 0]
+    drawn = False
+    models = {p.model for p in points}
+    for ax, ch in zip(axes, channels):
+        unit = ""
+        for p in points:
+            spec = (summaries.get(p.index) or {}).get("spectra", {}).get(ch)
+            if not spec or "missing" in spec:
+                continue
+            label = ", ".join(f"{k} = {value_label(v)}" for k, v in p.labels.items())
+            label += f" ({p.model})" if len(models) > 1 else ""
+            ax.semilogy(spec["freq_hz"], np.maximum(spec["amplitude"], 1e-300), lw=0.8, label=label)
+            unit, drawn = spec["unit"], True
+        ax.set_title(ch, fontsize=9)
+        ax.set_xlabel("frequency [Hz]")
+        ax.set_ylabel(f"amplitude [{unit}]")
+        ax.grid(True, which="both", alpha=0.3)
+        if ax.lines:
+            ax.legend(fontsize=7)
+    if not drawn:
+        fig.clear()
+        return None
+    fig.suptitle(f"{study + ': ' if study else ''}amplitude spectra after the settle time (Hann, peak hold)")
+    fig.tight_layout()
+    return _save(fig, Path(out_dir) / "spectra.png")

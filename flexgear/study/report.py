@@ -546,7 +546,7 @@ def write_report(df: pd.DataFrame, meta: dict, out_dir: str | Path, figures: lis
                   "[N·s/s]; the rattle index as defined in flexgear.analysis.rattle_metrics.", "",
               RATTLE_DEFINITIONS, ""]
     if fatigue:
-        from flexgear.study.fatigue import report_rows
+        from flexgear.study.fatigue_report import report_rows
         lines += [f"## Fatigue life of section {fatigue['section']}", "",
                   f"Rainflow count of its {fatigue['stress']} stress after the settle time, "
                   f"{fatigue['mean_correction']} mean-stress correction, Shigley's S-N estimate from the tensile "

@@ -8,15 +8,15 @@ spectrum over the run after the settle time (:func:`flexgear.analysis.spectrum.
 amplitude_spectrum`) is reduced to at most :data:`MAX_BINS` values below
 :data:`F_MAX` by peak hold — the largest amplitude of each run of adjacent bins — so
 that a line keeps its height when it is thinned; it travels in the point's summary.
+The figure: :func:`flexgear.study.figures.spectra_figure`.
 """
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import numpy as np
 
-__all__ = ["MAX_BINS", "F_MAX", "ITEM_KINDS", "check_channels", "point_spectra", "spectra_figure"]
+__all__ = ["MAX_BINS", "F_MAX", "ITEM_KINDS", "check_channels", "point_spectra"]
 
 MAX_BINS = 2000
 F_MAX = 5000.0  # Hz: the mesh orders and sidebands of a vehicle gearbox
@@ -65,35 +65,3 @@ def point_spectra(result, channels, settle_time: float) -> dict:
         f, a = _peak_hold(s.freq[keep], s.amplitude[keep], MAX_BINS)
         out[ch] = {"unit": s.unit, "df_hz": s.df, "freq_hz": f.tolist(), "amplitude": a.tolist()}
     return out
-
-
-def spectra_figure(summaries: dict, points, channels, out_dir: str | Path, study: str | None = None) -> Path | None:
-    """``spectra.png``: a panel per channel (log amplitude against frequency), a line
-    per completed point labelled by its axis values (and model)."""
-    from flexgear.study.figures import _figure, _save, value_label
-    fig = _figure(10.0, 3.2 * len(channels))
-    axes = fig.subplots(len(channels), 1, squeeze=False)[:, 0]
-    drawn = False
-    models = {p.model for p in points}
-    for ax, ch in zip(axes, channels):
-        unit = ""
-        for p in points:
-            spec = (summaries.get(p.index) or {}).get("spectra", {}).get(ch)
-            if not spec or "missing" in spec:
-                continue
-            label = ", ".join(f"{k} = {value_label(v)}" for k, v in p.labels.items())
-            label += f" ({p.model})" if len(models) > 1 else ""
-            ax.semilogy(spec["freq_hz"], np.maximum(spec["amplitude"], 1e-300), lw=0.8, label=label)
-            unit, drawn = spec["unit"], True
-        ax.set_title(ch, fontsize=9)
-        ax.set_xlabel("frequency [Hz]")
-        ax.set_ylabel(f"amplitude [{unit}]")
-        ax.grid(True, which="both", alpha=0.3)
-        if ax.lines:
-            ax.legend(fontsize=7)
-    if not drawn:
-        fig.clear()
-        return None
-    fig.suptitle(f"{study + ': ' if study else ''}amplitude spectra after the settle time (Hann, peak hold)")
-    fig.tight_layout()
-    return _save(fig, Path(out_dir) / "spectra.png")

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from flexgear.analysis.acoustics import RHO_C_AIR  # ρ c of air at 20 °C, 101.325 kPa (ISO 2533)
 from flexgear.builders.base import ChannelSpec
 from flexgear.builders.parts.supports import BearingConnection, add_linear_coupling
 from flexgear.model.housing import SUPPORT_NAME, mount_matrices, rigid_point_map
@@ -42,9 +43,6 @@ from flexgear.model.housing import SUPPORT_NAME, mount_matrices, rigid_point_map
 __all__ = ["ReducedHousing", "rigid_housing", "rigid_surface", "housing_from_case", "HousingSupport",
            "HousingConnection", "RHO_C_AIR", "DEFAULT_BETA"]
 
-#: Characteristic impedance of air ρ c [kg/(m²·s)] = 1.204 kg/m³ × 343.2 m/s, dry air
-#: at 20 °C and 101.325 kPa (ISO 2533:1975, Standard Atmosphere: ρ, and c = √(γ R T)).
-RHO_C_AIR = 1.204 * 343.2
 #: Stiffness-proportional damping of a housing without its own damping matrix [s]:
 #: ζ = β ω / 2 = 1.6 % at 1 kHz (a cast housing's modal damping, order of magnitude).
 DEFAULT_BETA = 5.0e-6
