@@ -130,13 +130,14 @@ def test_speed_ratio_is_third_times_final_drive(case, steady):
     # input -6.1e-5 (the 2nd-order ripple over a window of non-whole periods),
     # input / diff +9.0e-7 (numpy 2.4) and +1.19e-5 (numpy 1.26 / scipy 1.11: the idle
     # pairs' rattle is chaotic, so round-off moves the windowed mean), output 1 +2.4e-6 /
-    # -4.0e-6, output 2 (through the rattling GFD2) -4.0e-5 / -9.2e-5
+    # -4.0e-6 / +2.55e-5 (OPENBLAS_NUM_THREADS=1: another round-off), output 2 (through
+    # the rattling GFD2) -4.0e-5 / -9.2e-5
     assert w_in == pytest.approx(case.manoeuvre.engine.mean_speed, rel=3e-4)  # 1500 rpm prescribed
     assert w_in / w_diff == pytest.approx(_overall_third(case), rel=5e-5)
     # output 1 turns with 3rd gear, output 2 with the ring through GFD2 (both reversed)
     w_out1 = np.mean(steady.channel("shaft/output1/speed"))
     w_out2 = np.mean(steady.channel("shaft/output2/speed"))
-    assert w_out1 / w_in == pytest.approx(-1.0 / tooth_ratio(case, "third"), rel=1e-5)
+    assert w_out1 / w_in == pytest.approx(-1.0 / tooth_ratio(case, "third"), rel=1e-4)
     assert w_out2 / w_diff == pytest.approx(-tooth_ratio(case, "fd2"), rel=3e-4)
 
 
