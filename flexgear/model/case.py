@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from flexgear.errors import CaseError
+from flexgear.housing.geometry import HousingGeometryError
 from flexgear.model.gearbox import (
     Bearing,
     Bushing,
@@ -46,6 +47,7 @@ from flexgear.model.gearbox import (
     StressSection,
     Synchronizer,
 )
+from flexgear.model.housing_box import DEFAULT_BAND_HZ, FootSpec, box_geometry, check_mesh_size
 from flexgear.model.housing import (
     HOUSING_KINDS,
     RESERVED_KINDS,
@@ -216,7 +218,14 @@ PLAUSIBLE: dict[tuple[str, str], tuple[float, float]] = {
     ("housing", "mass_kg"): (0.1, 1e6),
     ("housing", "inertia_kg_m2"): (1e-6, 1e7),
     ("housing", "centre_mm"): (-1e4, 1e4),
+    ("housing", "size_mm"): (1.0, 1e4),
+    ("housing", "wall_thickness_mm"): (0.5, 500.0),
+    ("housing", "mesh_size_mm"): (0.05, 1000.0),
+    ("housing", "band_hz"): (1.0, 1e5),
+    ("housing", "damping_beta_s"): (0.0, 1e-2),
     ("housing_mount", "position_mm"): (-1e4, 1e4),
+    ("housing_mount", "pad_mm"): (0.1, 1e4),
+    ("housing_mount", "height_mm"): (0.01, 1e3),
     ("housing_mount", "stiffness_N_per_m"): (0.0, 1e13),
     ("housing_mount", "damping_N_s_per_m"): (0.0, 1e7),
     ("housing_mount", "rotational_stiffness_Nm_per_rad"): (0.0, 1e10),
@@ -236,6 +245,11 @@ MAX_SHAFT_SLENDERNESS = 500.0     # shaft length / its largest outer diameter
 MIN_WALL_MM = 0.1                 # (outer - inner diameter) / 2 of a hollow section
 MAX_STEPS = 1e9                   # end_time / step_size
 MAX_SAMPLES = 5e6                 # end_time / output_period (memory of the result)
+
+
+#: The [housing] keys of one kind only (the loader refuses them with the other kind).
+_HOUSING_ONLY = {"rigid": ("mass_kg", "inertia_kg_m2"),
+                 "box": ("material", "size_mm", "wall_thickness_mm", "mesh_size_mm", "band_hz", "damping_beta_s")}
 
 
 def plausible_text(kind: str, key: str) -> str:
@@ -276,9 +290,11 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
                 "rolling_torque_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad", "wheel_radius_mm"),
     "drag": ("gear", "constant_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad", "reference"),
     "shift": ("time_s", "engaged"),
-    "housing": ("kind", "bearings", "mass_kg", "inertia_kg_m2", "centre_mm", "mount"),
+    "housing": ("kind", "bearings", "mass_kg", "inertia_kg_m2", "centre_mm", "mount", "material", "size_mm",
+                "wall_thickness_mm", "mesh_size_mm", "band_hz", "damping_beta_s"),
     "housing_mount": ("name", "position_mm", "stiffness_N_per_m", "damping_N_s_per_m",
-                      "rotational_stiffness_Nm_per_rad", "rotational_damping_Nm_s_per_rad"),
+                      "rotational_stiffness_Nm_per_rad", "rotational_damping_Nm_s_per_rad", "wall", "pad_mm",
+                      "height_mm"),
     "solver": ("end_time_s", "step_size_s", "output_period_s", "integrator", "spectral_radius",
                "newton_tolerance", "mesh_size_mm", "fixed_interface_modes", "fixed_interface_cutoff_hz",
                "modal_formulation", "max_segment_length_mm", "shear_coefficient"),
@@ -1218,13 +1234,18 @@ class _Loader:
 
     # -------------------------------------------------------------- [housing]
     def _read_housing(self, t: _Table, gearbox: Gearbox) -> Housing:
-        kind = t.string("kind", what='the kind of housing: "rigid"')
+        kind = t.string("kind", what='the kind of housing: "rigid" or "box"')
         if kind in RESERVED_KINDS:
-            t.fail("kind", f'kind = "{kind}" (a finite-element housing) is not available yet; '
-                           'use kind = "rigid" (a rigid housing on elastic mounts) or leave out [housing]')
+            t.fail("kind", f'kind = "{kind}" (a housing from a mesh file) is not available yet; '
+                           'use kind = "rigid" (a rigid housing on elastic mounts), kind = "box" (a '
+                           'finite-element box housing) or leave out [housing]')
         if kind not in HOUSING_KINDS:
             opts = " | ".join(f'"{c}"' for c in HOUSING_KINDS + RESERVED_KINDS)
             t.fail("kind", f"must be one of {opts}, got {kind!r}")
+        for key in _HOUSING_ONLY["box" if kind == "rigid" else "rigid"]:
+            if t.has(key):
+                t.fail(key, f'not a key of kind = "{kind}" (it belongs to kind = '
+                            f'"{"box" if kind == "rigid" else "rigid"}")')
         names = [b.name for b in gearbox.bearings]
         listed = t.strings("bearings", names, what="names of the bearings on the housing")
         if not listed:
@@ -1237,19 +1258,36 @@ class _Loader:
                                                         f"(known: {', '.join(map(repr, names)) or 'none defined'})")
             if listed.index(name) != j:
                 self.fail(f"{t.field('bearings')}[{j}]", f"bearing {name!r} is listed twice")
-        mass = t.number("mass_kg", check=_gt(0), what="mass of the housing [kg]")
-        inertia = self._triple(t, "inertia_kg_m2", _MISSING, _gt(0),
-                               "[Ixx, Iyy, Izz] about the centre of mass [kg·m²]")
-        centre = self._triple(t, "centre_mm", _MISSING, None, "[x, y, z] of the centre of mass [mm]")
+        mounts, feet, paths = self._read_mounts(t, names, kind)
+        if kind == "rigid":
+            housing = Housing(
+                kind=kind, mass=t.number("mass_kg", check=_gt(0), what="mass of the housing [kg]"),
+                inertia=self._triple(t, "inertia_kg_m2", _MISSING, _gt(0),
+                                     "[Ixx, Iyy, Izz] about the centre of mass [kg·m²]"),
+                centre=self._triple(t, "centre_mm", _MISSING, None, "[x, y, z] of the centre of mass [mm]"),
+                mounts=tuple(mounts), bearings=tuple(listed))
+        else:
+            housing = self._read_box(t, gearbox, tuple(listed), tuple(mounts), feet, paths)
+        free = free_directions(housing)
+        if free:
+            t.fail("mount", f"the mounts leave the housing free to move ({', '.join(free)}): their "
+                            "stiffness to ground must hold all six rigid-body motions")
+        return housing
+
+    def _read_mounts(self, t: _Table, names: list, kind: str):
+        """The ``[[housing.mount]]`` items: (mounts, their feet (kind "box"), their field paths)."""
         raws = t.array("mount", [], what="[[housing.mount]] items: the housing's mounts to ground")
         if not raws:
             t.fail("mount", "a housing needs mounts: without any it floats free (its six rigid-body motions "
                             "have no stiffness to ground); add [[housing.mount]] items")
         mounts: list[HousingMount] = []
+        feet: list[FootSpec] = []
+        paths: list[str] = []
         for i, raw in enumerate(raws):
             if not isinstance(raw, dict):
                 self.fail(f"{t.field('mount')}[{i}]", f"expected a table ([[housing.mount]]), got {_type_name(raw)}")
             mt = _Table(self, raw, _item(t.field("mount"), i, raw), "housing_mount")
+            paths.append(mt.path)
             mounts.append(HousingMount(
                 name=mt.name(),
                 position=self._triple(mt, "position_mm", _MISSING, None, "[x, y, z] of the mount [mm]"),
@@ -1262,14 +1300,56 @@ class _Loader:
             if mounts[-1].name in names:
                 mt.fail("name", f"mount name {mounts[-1].name!r} is also a bearing's; the housing's seats "
                                 "and mounts share one name space (channels housing/mount/<name>)")
+            if kind == "rigid":
+                for key in ("wall", "pad_mm", "height_mm"):
+                    if mt.has(key):
+                        mt.fail(key, 'a foot on a wall is for kind = "box"; a rigid housing\'s mount is a point')
+                continue
+            wall = mt.string("wall", choices=("x-", "x+", "y-", "y+", "z-", "z+"))
+            pad = mt.array("pad_mm", [50.0, 50.0], what="[a, b] of the foot's pad [mm]")
+            if len(pad) != 2:
+                mt.fail("pad_mm", f"expected two numbers [a, b] in mm (the pad along the wall's two in-plane "
+                                  f"axes), got {len(pad)} entries")
+            pad = [mt.number_item("pad_mm", j, p) for j, p in enumerate(pad)]
+            for j, p in enumerate(pad):
+                if not p > 0:
+                    self.fail(f"{mt.field('pad_mm')}[{j}]", f"must be > 0 mm, got {p:g}")
+            feet.append(FootSpec(wall, (pad[0] * 1e-3, pad[1] * 1e-3),
+                                 mt.number("height_mm", None, check=_gt(0), what="height of the foot [mm]")))
         self._unique(t.field("mount"), mounts)
-        housing = Housing(kind=kind, mass=mass, inertia=inertia, centre=centre, mounts=tuple(mounts),
-                          bearings=tuple(listed))
-        free = free_directions(housing)
-        if free:
-            t.fail("mount", f"the mounts leave the housing free to move ({', '.join(free)}): their "
-                            "stiffness to ground must hold all six rigid-body motions")
-        return housing
+        return mounts, feet, paths
+
+    def _read_box(self, t: _Table, gearbox: Gearbox, listed: tuple, mounts: tuple, feet: list,
+                  paths: list) -> Housing:
+        """kind = "box": the box and its bosses and feet (flexgear/model/housing_box.py),
+        built here so that every geometry rule is checked at load time."""
+        material = self._ref(t, "material", {m.name: m for m in gearbox.materials}, "material")
+        size = self._triple(t, "size_mm", _MISSING, _gt(0), "[Lx, Ly, Lz], the box's outer size [mm]")
+        centre = self._triple(t, "centre_mm", _MISSING, None, "[x, y, z] of the box's centre [mm]")
+        wall = t.number("wall_thickness_mm", check=_gt(0), what="wall thickness [mm]")
+        mesh_size = t.number("mesh_size_mm", None, check=_gt(0))
+        band = t.number("band_hz", DEFAULT_BAND_HZ, check=_gt(0), what="frequency band of interest [Hz]")
+        beta = t.number("damping_beta_s", None, check=_ge(0))
+        on = []
+        for name in listed:
+            b = next(x for x in gearbox.bearings if x.name == name)
+            shaft = gearbox.shaft(b.shaft)
+            on.append((name, shaft.position, b.z_position, shaft.section_at(b.z_position).outer_diameter))
+
+        def fail(err):
+            m = re.match(r"mount\[(\d+)\](?:\.(.*))?$", err.field)
+            if m:
+                path = paths[int(m.group(1))]
+                self.fail(path + (f".{m.group(2)}" if m.group(2) else ""), err.reason)
+            t.fail(err.field, err.reason)
+
+        try:
+            box = box_geometry(material, size, centre, wall, on, mounts, feet)
+            check_mesh_size(box, mesh_size)
+        except HousingGeometryError as err:
+            fail(err)
+        return Housing(kind="box", mass=None, inertia=None, centre=centre, mounts=mounts, bearings=listed, box=box,
+                       mesh_size=mesh_size, band=band, damping_beta=beta)
 
     def _triple(self, t: _Table, key: str, default: Any, check: Check | None, what: str):
         """Three numbers [a, b, c] in SI (the key's unit), each finite, checked and plausible."""

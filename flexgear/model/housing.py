@@ -14,12 +14,16 @@ instead, and the housing sits on its mounts, spring-dampers to ground
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-HOUSING_KINDS = ("rigid",)
+if TYPE_CHECKING:
+    from flexgear.housing.geometry import BoxHousing
+
+HOUSING_KINDS = ("rigid", "box")
 #: kinds the case format reserves for the finite-element housing (refused for now)
-RESERVED_KINDS = ("box", "mesh_file")
+RESERVED_KINDS = ("mesh_file",)
 #: the support name of the bearings on the housing (``Bearing.support``)
 SUPPORT_NAME = "housing"
 
@@ -42,15 +46,25 @@ class HousingMount:
 @dataclass(frozen=True)
 class Housing:
     """kind (:data:`HOUSING_KINDS`); mass [kg], inertia [kg·m²] (principal, about
-    ``centre`` [m], the centre of mass, axes along x, y, z); mounts; bearings: the
-    names of the bearings on the housing."""
+    ``centre`` [m], the centre of mass, axes along x, y, z; kind "rigid", else None);
+    mounts; bearings: the names of the bearings on the housing.
+
+    Kind "box": ``centre`` is the box's centre; ``box`` its geometry and material;
+    ``mesh_size`` the element size [m] (None: 1.5 × the wall thickness);
+    ``band`` the frequency band of interest [Hz] (the reduction keeps the
+    fixed-interface modes below ``cutoff_for_band(band)``); ``damping_beta`` the
+    stiffness-proportional damping β [s] (None: the support's default)."""
 
     kind: str
-    mass: float
-    inertia: tuple[float, float, float]
+    mass: float | None
+    inertia: tuple[float, float, float] | None
     centre: tuple[float, float, float]
     mounts: tuple[HousingMount, ...]
     bearings: tuple[str, ...]
+    box: "BoxHousing | None" = None
+    mesh_size: float | None = None
+    band: float | None = None
+    damping_beta: float | None = None
 
 
 def on_housing(case, housing: Housing):

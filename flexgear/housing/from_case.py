@@ -1,0 +1,88 @@
+"""The Craig-Bampton box housing of a case (``[housing] kind = "box"``) as a
+:class:`~flexgear.builders.parts.housing_support.ReducedHousing`.
+
+    reduced = box_housing_from_case(case)      # via housing_from_case(case)
+
+The case's :class:`~flexgear.housing.geometry.BoxHousing` (built and checked by the
+loader, flexgear/model/housing_box.py) → :func:`~flexgear.housing.mesh.mesh_housing`
+(Tet10, cached in ``cache_dir``) → :func:`~flexgear.housing.reduction.reduce_housing`
+with the cutoff :func:`~flexgear.housing.reduction.cutoff_for_band` of the case's
+band and the nodal shapes → :func:`~flexgear.housing.superelement.fe_housing` with
+the mounts' 6 × 6 springs and dampers. ``reduce_housing`` does not cache a basis
+with its shapes, so the finished ReducedHousing's arrays (M, K, the interface maps
+in their order, the interface points, the surface map B and the areas) are cached
+here (:func:`~flexgear.fe.craig_bampton.save_arrays`), keyed by the mesh's content
+hash, the material, the cutoff, the mode cap, the mounts and β
+(:func:`~flexgear.fe.craig_bampton.make_key`).
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from flexgear.builders.parts.housing_support import ReducedHousing
+from flexgear.fe.craig_bampton import load_arrays, make_key, save_arrays
+from flexgear.fe.shaft_mesh import DEFAULT_CACHE_DIR
+from flexgear.model.housing import mount_matrices
+from flexgear.model.housing_box import MAX_DOFS
+
+__all__ = ["box_housing_from_case", "reduced_cache_path"]
+
+_FORMAT = "flexgear-box-housing-reduced-1"
+
+
+def _key(mesh, housing, cutoff: float, mounts: dict, max_modes: int) -> str:
+    m = housing.box.material
+    return make_key(_FORMAT, mesh.content_hash, m.youngs_modulus, m.poisson_ratio, m.density, cutoff, max_modes,
+                    {k: np.stack(v) for k, v in sorted(mounts.items())}, housing.damping_beta, "outer")
+
+
+def _arrays(r: ReducedHousing) -> dict[str, np.ndarray]:
+    names = list(r.interfaces)
+    out = {"mass": r.mass, "stiffness": r.stiffness, "names": np.array(names),
+           "interfaces": np.stack([r.interfaces[n] for n in names]),
+           "points": np.stack([r.points[n] for n in names])}
+    if r.surface is not None:
+        out.update(surface=r.surface, areas=r.areas)
+    return out
+
+
+def _from_arrays(a: dict, mounts: dict, beta: float | None) -> ReducedHousing:
+    names = [str(n) for n in a["names"]]
+    kw = {} if beta is None else {"damping_beta": float(beta)}
+    return ReducedHousing(mass=a["mass"], stiffness=a["stiffness"],
+                          interfaces={n: a["interfaces"][i] for i, n in enumerate(names)},
+                          points={n: a["points"][i] for i, n in enumerate(names)}, mounts=mounts,
+                          surface=a.get("surface"), areas=a.get("areas"), **kw)
+
+
+def reduced_cache_path(cache_dir: str | os.PathLike, key: str) -> Path:
+    """Where the reduced housing of ``key`` is cached."""
+    return Path(cache_dir) / f"housing_reduced_{key[:24]}.npz"
+
+
+def box_housing_from_case(case, cache_dir: str | os.PathLike | None = DEFAULT_CACHE_DIR) -> ReducedHousing:
+    """The ReducedHousing of the case's box housing (module docstring); ``cache_dir``
+    None: no cache (mesh nor reduced housing)."""
+    from flexgear.housing.mesh import mesh_housing
+    from flexgear.housing.reduction import DEFAULT_MAX_MODES, cutoff_for_band, reduce_housing
+    from flexgear.housing.superelement import fe_housing
+    h = case.housing
+    if h.kind != "box" or h.box is None:
+        raise ValueError(f"housing.kind {h.kind!r}: not a box housing")
+    mesh = mesh_housing(h.box, h.mesh_size, cache_dir=cache_dir, max_dofs=MAX_DOFS)
+    cutoff = cutoff_for_band(h.band)
+    mounts = {m.name: mount_matrices(m) for m in h.mounts}
+    key = _key(mesh, h, cutoff, mounts, DEFAULT_MAX_MODES)
+    path = None if cache_dir is None else reduced_cache_path(cache_dir, key)
+    cached = None if path is None else load_arrays(path, key)
+    if cached is not None:
+        return _from_arrays(cached, mounts, h.damping_beta)
+    basis, shapes = reduce_housing(mesh, h.box.material, cutoff_hz=cutoff, max_modes=DEFAULT_MAX_MODES,
+                                   return_shapes=True)
+    reduced = fe_housing(mesh, basis, shapes, mounts=mounts, damping_beta=h.damping_beta)
+    if path is not None:
+        save_arrays(path, key, _arrays(reduced))
+    return reduced
