@@ -1341,7 +1341,7 @@ class _Loader:
             if m:
                 path = paths[int(m.group(1))]
                 self.fail(path + (f".{m.group(2)}" if m.group(2) else ""), err.reason)
-            t.fail(err.field, err.reason)
+            self.fail(f"{t.path}.{err.field}", err.reason)
 
         try:
             box = box_geometry(material, size, centre, wall, on, mounts, feet)

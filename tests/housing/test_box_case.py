@@ -59,6 +59,7 @@ gears = ["pinion", "wheel"]
 backlash_mm = 0.1
 stiffness = "castigliano"
 damping_ratio = 0.05
+time_varying = false
 """ + "".join(f"""[[bearing]]
 name = "{s}_{i}"
 shaft = "{s}"
@@ -88,7 +89,7 @@ size_mm = [200.0, 120.0, 120.0]
 centre_mm = [37.5, 0.0, 50.0]
 wall_thickness_mm = 5.0
 mesh_size_mm = 25.0
-band_hz = 1500.0
+band_hz = 500.0
 [[housing.mount]]
 name = "left"
 wall = "y-"
@@ -196,7 +197,7 @@ def test_the_second_build_hits_the_cache(built):
 @pytest.mark.parametrize("text, field, reason", [
     (_text(z_input_1=15.0), "housing.bearings[1]", "'input_1' overlaps boss 'input_0'"),
     (_text(y_left=-64.0), "housing.mount[0] (left).position_mm", "not on the pad face"),
-    (_text().replace('band_hz = 1500.0', 'band_hz = 1500.0\nmass_kg = 3.0'), "housing.mass_kg", "not a key"),
+    (_text().replace('band_hz = 500.0', 'band_hz = 500.0\nmass_kg = 3.0'), "housing.mass_kg", "not a key"),
     (_text().replace('mesh_size_mm = 25.0', 'mesh_size_mm = 1.0'), "housing.mesh_size_mm", "above the limit"),
 ])
 def test_bad_boxes_are_refused_at_load(text, field, reason):
