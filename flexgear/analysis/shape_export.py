@@ -95,7 +95,7 @@ import numpy as np
 
 from flexgear.analysis.modes import Mode, system_mode_vectors
 from flexgear.atomic import staged
-from flexgear.fe.shaft_mesh import TET10_EDGES
+from flexgear.fe.shaft_mesh import TET10_EDGES, TET10_TO_VTK, VTK_TET10_EDGES  # noqa: F401 (re-exported)
 from flexgear.model.case import Case
 from flexgear.model.gearbox import Shaft
 
@@ -105,12 +105,6 @@ __all__ = ["COMPONENTS", "TET10_TO_VTK", "FeShapes", "ModeShapes", "ShaftShapes"
 #: The six station coordinates, in their order in :attr:`ShaftShapes.motion`.
 COMPONENTS = ("u_x", "u_y", "u_z", "theta_x", "theta_y", "theta_z")
 
-#: Mid-side edges of VTK_QUADRATIC_TETRA (meshio "tetra10"), nodes 4..9.
-VTK_TET10_EDGES = ((0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3))
-#: ``vtk_cell = project_cell[TET10_TO_VTK]``: the project's (gmsh) Tet10 node order
-#: to VTK's / meshio's; (0, 1, 2, 3, 4, 5, 6, 7, 9, 8).
-TET10_TO_VTK = (0, 1, 2, 3) + tuple(4 + [frozenset(e) for e in TET10_EDGES].index(frozenset(e))
-                                    for e in VTK_TET10_EDGES)
 
 #: Relative agreement required between the recomputed and the cached reduced M, K.
 BASIS_RTOL = 1e-6

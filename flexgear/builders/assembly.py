@@ -112,6 +112,9 @@ def case_supports(case: Case, kind: NodeKind) -> dict[str, Support]:
         return {}
     if kind.size < RIGID_BODY.size:
         return {SUPPORT_NAME: GROUND}
+    if case.housing.kind == "box":
+        from flexgear.housing.from_case import box_housing_from_case
+        return {SUPPORT_NAME: HousingSupport(box_housing_from_case(case))}
     return {SUPPORT_NAME: HousingSupport(housing_from_case(case))}
 
 

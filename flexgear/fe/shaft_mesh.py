@@ -87,6 +87,12 @@ __all__ = [
 
 #: Corner pair of each mid-side node 4..9 (gmsh Tet10 ordering, see module docstring).
 TET10_EDGES = ((0, 1), (1, 2), (0, 2), (0, 3), (2, 3), (1, 3))
+#: Mid-side edges of VTK_QUADRATIC_TETRA (meshio "tetra10"), nodes 4..9.
+VTK_TET10_EDGES = ((0, 1), (1, 2), (2, 0), (0, 3), (1, 3), (2, 3))
+#: ``vtk_cell = project_cell[TET10_TO_VTK]``: the project's (gmsh) Tet10 node order
+#: to VTK's / meshio's; (0, 1, 2, 3, 4, 5, 6, 7, 9, 8).
+TET10_TO_VTK = (0, 1, 2, 3) + tuple(4 + [frozenset(e) for e in TET10_EDGES].index(frozenset(e))
+                                    for e in VTK_TET10_EDGES)
 #: The four Tri6 faces of a Tet10: corners (c0, c1, c2), then the mid-side nodes of
 #: the edges (c0, c1), (c1, c2), (c0, c2) (from :data:`TET10_EDGES`).
 TET10_FACES = ((0, 1, 2, 4, 5, 6), (0, 1, 3, 4, 9, 7), (0, 2, 3, 6, 8, 7), (1, 2, 3, 5, 8, 9))

@@ -294,7 +294,7 @@ def write_modes_vtu(path: str | os.PathLike, mesh: HousingMesh, fields: Mapping[
     """
     import meshio
 
-    from flexgear.analysis.shape_export import TET10_TO_VTK
+    from flexgear.fe.shaft_mesh import TET10_TO_VTK
     from flexgear.atomic import staged
 
     path = Path(path)

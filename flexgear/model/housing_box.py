@@ -18,8 +18,8 @@ Generated bosses, one per bearing on the housing, named like it, on the z wall
   (t: the wall thickness; a boss reaches at least through the wall);
 * bore diameter = 2 × the shaft's outer diameter at the bearing. Assumption: the
   case gives no bearing outer diameter; a rolling bearing's outer diameter is
-  about twice its bore (e.g. the ISO 15 dimension series 2 and 3 of deep-groove
-  ball bearings, D / d ≈ 1.8 … 2.6 for bores of 20 … 100 mm);
+  about twice its bore (the order of the ISO 15 boundary-dimension series of
+  deep-groove ball bearings);
 * boss outer diameter = bore + 4 t (assumption: a boss wall twice the housing wall).
 
 Feet, one per ``[[housing.mount]]``: a pad block of ``pad`` (the two in-plane

@@ -13,7 +13,7 @@ import pytest
 pytest.importorskip("gmsh")
 pytest.importorskip("exudyn")
 
-from flexgear.builders.parts.housing_support import housing_from_case  # noqa: E402
+from flexgear.housing.from_case import box_housing_from_case as housing_from_case  # noqa: E402
 from flexgear.builders.registry import get_builder  # noqa: E402
 from flexgear.errors import CaseError  # noqa: E402
 from flexgear.fe.craig_bampton import load_arrays  # noqa: E402

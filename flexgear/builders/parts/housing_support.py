@@ -162,13 +162,10 @@ def rigid_surface(centre, points, normals) -> np.ndarray:
 
 
 def housing_from_case(case) -> ReducedHousing:
-    """The ReducedHousing of the case's ``[housing]`` (kind "rigid": its seats at the
-    bearing points (shaft x, y, bearing z) of the bearings on it; kind "box": the
-    Craig-Bampton box, flexgear/housing/from_case.py)."""
+    """The ReducedHousing of the case's rigid ``[housing]``: its seats at the bearing
+    points (shaft x, y, bearing z) of the bearings on it. (Kind "box", the
+    Craig-Bampton box, is flexgear/housing/from_case.py; the assembly picks.)"""
     h = case.housing
-    if h.kind == "box":
-        from flexgear.housing.from_case import box_housing_from_case
-        return box_housing_from_case(case)
     if h.kind != "rigid":
         raise ValueError(f"housing.kind {h.kind!r}: only \"rigid\" is built")
     gb = case.gearbox
