@@ -121,6 +121,7 @@ from flexgear.analysis.spectrum import (
 from flexgear.results.result import _readonly as readonly_view
 
 __all__ = [
+    "reduced_surface_power",
     "AIR_GAMMA",
     "AIR_GAS_CONSTANT",
     "AIR_PRESSURE",
@@ -660,3 +661,32 @@ def erp_band_levels(t, v_n, areas, rho_c: float = RHO_C_AIR, w_ref: float = W_RE
     Default W₀ = 1 pW (ISO 80000-8:2020). ``kw`` as :func:`velocity_band_levels`.
     """
     return band_levels(erp_spectrum(t, v_n, areas, rho_c, **kw), float(w_ref), bands, split)
+
+
+# --------------------------------------------------------------------------- #
+# 6. A reduced structure: v_n = B q̇ without forming it
+# --------------------------------------------------------------------------- #
+def reduced_surface_power(t, qdot, G, window: str = "rectangular", t0: float | None = None,
+                          t1: float | None = None, detrend: str | None = "mean") -> PowerSpectrum:
+    """Σ_i A_i P_k,i [m²·(m/s)²] of the normal velocities v_n = B q̇ of a reduced structure,
+    from its reduced velocities q̇ (samples × n) and G = Bᵀ diag(A) B (n × n).
+
+    With X_k the DFT of the windowed, detrended columns of q̇, the point spectra of
+    :func:`power_spectrum` are P_k,i = c_k |B_i X_k|² / (N Σ w²) (c_k = 2 between DC
+    and Nyquist, 1 at them; Heinzel, Rüdiger & Schilling 2002), so
+    Σ_i A_i P_k,i = c_k Re(X_kᴴ G X_k) / (N Σ w²): the surface's spectra without the
+    samples × points velocities. Times ρ c it is :func:`erp_spectrum`; divided by
+    Σ A it is :func:`surface_spectrum`.
+    """
+    name = _window_name(window)
+    y, dt = _uniform_samples(t, np.asarray(qdot, dtype=float), t0, t1)
+    y = y.reshape(y.shape[0], -1)
+    n = y.shape[0]
+    w = _window(name, n)
+    X = np.fft.rfft(_detrended(y.T, detrend, axis=-1) * w, axis=-1)  # (n_q, nb)
+    G = np.asarray(G, dtype=float)
+    power = np.real(np.einsum("ik,ij,jk->k", np.conj(X), G, X)) / (n * np.sum(w * w))
+    stop = power.size - 1 if n % 2 == 0 else power.size
+    power[1:stop] *= 2.0
+    return PowerSpectrum(freq=np.fft.rfftfreq(n, dt), power=power, df=1.0 / (n * dt), n=n, window=name,
+                         unit="m4/s2")

@@ -320,10 +320,14 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
 
     channels = model_channels(case, shafts, gear_node, meshes, syncs, engine_kind, bearings, kind)
     channels.update(drive_channels(case, drive, kind.spin))
-    for support in used.values():  # a support's own outputs (a housing's mount forces, ...)
+    summaries = {}
+    for support in used.values():  # a support's own outputs (a housing's mount forces, its bands, ...)
         hook = getattr(support, "channels", None)
         if hook is not None:
             channels.update(hook())
+        hook = getattr(support, "summaries", None)
+        if hook is not None:
+            summaries.update(hook())
     mbs.Assemble()
     info = {
         "model": model,
@@ -347,7 +351,7 @@ def assemble(case: Case, model: str, discretization: ShaftDiscretization,
                            node_kind=kind)
     return BuiltModel(model=model, system_container=sc, system=mbs, channels=channels, sensors=sensors,
                       extra_sensors=extra_sensors, actions=tuple(actions), info=info, keep_alive=keep,
-                      handles=handles)
+                      handles=handles, summaries=summaries)
 
 
 def _flywheel_inertia(node_inertia) -> float:

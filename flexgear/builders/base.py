@@ -55,6 +55,7 @@ class BuiltModel:
     system_container must stay alive as long as ``system`` is used (it owns it).
     sensors : node -> (coordinates sensor, velocities sensor); extra_sensors :
     name -> sensor. info : dof count and builder-specific facts (JSON-serialisable).
+    summaries : outputs of the whole run that are not time series (see the field).
     handles : typed handles of the built system (nodes of shafts and gears, mesh
     elements, synchronizers, bearings), for analysis and tests.
     """
@@ -69,6 +70,9 @@ class BuiltModel:
     info: dict[str, Any]
     keep_alive: list = field(default_factory=list)  # compiled user functions
     handles: Any = None  # the builder's typed handles (builders/assembly.ModelHandles for the lumped builders)
+    #: name -> f(RecordedStates) -> JSON-ready dict, evaluated after the run into
+    #: ``result.info[name]`` (outputs that are not time series, e.g. a housing's bands)
+    summaries: dict[str, Callable[[RecordedStates], dict]] = field(default_factory=dict)
 
     @property
     def internals(self) -> dict[str, Any]:

@@ -205,9 +205,27 @@ def run_model(case: Case, model: str, out: str | Path, end_time: float | None = 
     result = Result(model=result.model, time=result.time, channels=result.channels,
                     units=result.units, info=info)
     save_result(result, folder)
+    _write_bands(result, folder)
     _remove_stale_plots(folder)
     plots = []
     if result.samples >= 2 and info.get("status") != STATUS_INTERRUPTED:
         plots = save_standard_plots(result, folder) or []
     return ModelRun(model=model, folder=folder, result=result, exit_code=code, message=message,
                     plots=list(plots))
+
+
+def _write_bands(result: Result, folder: Path) -> None:
+    """``housing_bands.csv`` beside the result when the run has a housing with a surface:
+    band (nominal and exact centre [Hz]), ERP level [dB re 1 pW], velocity level [dB re
+    1 nm/s], whether the band lies wholly within the spectrum (builders/parts/
+    housing_support.py ``summaries``); the sums are in summary.json."""
+    bands = result.info.get("housing_bands")
+    if not isinstance(bands, dict) or "erp_dB" not in bands:
+        return
+    from flexgear.atomic import staged
+    rows = ["nominal_hz,centre_hz,erp_dB_re_1pW,velocity_dB_re_1nm_s,complete"]
+    for f, c, e, v, ok in zip(bands["nominal_hz"], bands["centre_hz"], bands["erp_dB"], bands["velocity_dB"],
+                              bands["complete"]):
+        rows.append(f"{f:g},{c:.6g},{'' if e is None else f'{e:.4f}'},{'' if v is None else f'{v:.4f}'},{int(ok)}")
+    with staged(folder / "housing_bands.csv") as (tmp,):
+        tmp.write_text("\n".join(rows) + "\n", encoding="utf-8")

@@ -417,6 +417,12 @@ def _result(built: BuiltModel, states: RecordedStates | None, wall: float, steps
         time = states.time
         channels = {name: np.asarray(spec.compute(states), float) for name, spec in built.channels.items()}
     info = {k: v for k, v in built.info.items() if k != "model"}
+    if states is not None and states.time.size >= 2:
+        for name, summary in getattr(built, "summaries", {}).items():
+            try:
+                info[name] = summary(states)
+            except Exception as exc:  # noqa: BLE001 - a summary never costs the run its samples
+                info[name] = {"error": f"{type(exc).__name__}: {exc}"}
     info.update(wall_time_s=wall, simulated_time_s=float(time[-1] - time[0]) if time.size else 0.0,
                 steps=steps, step_size_s=solver.step_size,
                 us_per_step=1e6 * wall / steps if steps else None, status=status, **extra_info)

@@ -234,6 +234,31 @@ class HousingSupport:
                             "seats": sorted(set(red.interfaces) - set(red.mounts)),
                             "surface_points": 0 if red.surface is None else int(np.shape(red.surface)[0])}}
 
+    def summaries(self) -> dict:
+        """``housing_bands`` (with a surface): one-third-octave band levels of the ERP
+        [dB re 1 pW] and of the area-weighted mean-square surface normal velocity
+        [dB re 1 nm/s] over the whole run (rectangular window, mean removed, so the
+        bands add up to the mean ERP: Parseval), with their energetic sums
+        (flexgear.analysis.acoustics: IEC 61260-1 base-10 bands,
+        :func:`~flexgear.analysis.acoustics.reduced_surface_power`)."""
+        if self.node is None or self.reduced.surface is None:
+            return {}
+        node, G, area = self.node, self.reduced.radiation_matrix(), float(np.sum(self.reduced.areas))
+
+        def bands(r) -> dict:
+            from flexgear.analysis.acoustics import V_REF, W_REF, PowerSpectrum, band_levels, reduced_surface_power
+            p = reduced_surface_power(r.time, r.v[node], G)
+            erp = band_levels(PowerSpectrum(p.freq, RHO_C_AIR * p.power, p.df, p.n, p.window, "W"), W_REF)
+            vel = band_levels(PowerSpectrum(p.freq, p.power / area, p.df, p.n, p.window, "m2/s2"), V_REF ** 2)
+            finite = lambda a: [float(x) if np.isfinite(x) else None for x in a]  # noqa: E731 (−inf: an empty band)
+            return {"t0_s": float(r.time[0]), "t1_s": float(r.time[-1]), "window": p.window,
+                    "references": {"erp": "1 pW (ISO 80000-8)", "velocity": "1 nm/s (ISO 1683)"},
+                    "nominal_hz": [float(f) for f in erp.bands.nominal], "centre_hz": [float(f) for f in erp.bands.centre],
+                    "complete": [bool(c) for c in erp.complete], "erp_dB": finite(erp.level),
+                    "velocity_dB": finite(vel.level), "erp_sum_dB": float(erp.overall_level),
+                    "velocity_sum_dB": float(vel.overall_level), "mean_erp_W": float(erp.total)}
+        return {f"{self.name}_bands": bands}
+
     def channels(self) -> dict[str, ChannelSpec]:
         """``housing/mount/<name>/x|y|z`` and, with a surface, the radiated-noise
         channels; empty before the housing is in a system."""
