@@ -644,6 +644,27 @@ def _layout_and_interference(case: Case, comparison: dict, out: Path) -> list[st
     return lines + ["", "![interference](interference.png)"]
 
 
+def _housing_rows(results: dict[str, Result]) -> list[str]:
+    """The housing's radiated-noise outputs per model (``housing_bands`` of its run:
+    builders/parts/housing_support.py), when a model has them."""
+    rows = [(name, r.info.get("housing_bands")) for name, r in results.items()]
+    rows = [(name, b) for name, b in rows if isinstance(b, dict) and "erp_sum_dB" in b]
+    if not rows:
+        return []
+    lines = ["", "## Housing noise (whole run; one-third-octave bands in each model's housing_bands.csv)", "",
+             "Equivalent radiated power ERP = ρ c Σ A v_n² (air at 20 °C, radiation efficiency 1) and the "
+             "area-weighted mean-square surface normal velocity, energetic sums of the IEC 61260-1 bands.", "",
+             "| model | mean ERP [W] | ERP level [dB re 1 pW] | velocity level [dB re 1 nm/s] | "
+             "loudest band [Hz] | its ERP level [dB re 1 pW] |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for name, b in rows:
+        levels = [(lv, f) for lv, f in zip(b["erp_dB"], b["nominal_hz"]) if lv is not None]
+        top_level, top_f = max(levels) if levels else (None, None)
+        lines.append(f"| {name} | {_fmt(b['mean_erp_W'])} | {_fmt(b['erp_sum_dB'])} | {_fmt(b['velocity_sum_dB'])} | "
+                     f"{_fmt(top_f)} | {_fmt(top_level)} |")
+    return lines
+
+
 def write_report(case: Case, results: dict[str, Result], comparison: dict, out: Path) -> Path:
     """report.md: a summary of findings computed from ``comparison``
     (:func:`summary_findings`), the steady window, the timing table
@@ -701,6 +722,7 @@ def write_report(case: Case, results: dict[str, Result], comparison: dict, out: 
                 lines.append(f"| {mesh} | {name} | {_fmt(st['impacts_per_s'])} | {_fmt(st['rattle_index'])} | "
                              f"{_fmt(st['mean_impulse'])} | {_fmt(st['contact_fraction'], 3)} | "
                              f"{_fmt(st['back_flank_fraction'], 3)} | {_fmt(st['rms_acceleration'])} |")
+    lines += _housing_rows(results)
     lines += _layout_and_interference(case, comparison, out)
     lines += ["", "## Figures", ""] + [f"![{p.stem}]({p.name})" for p in figures]
     path = out / "report.md"

@@ -57,3 +57,20 @@ def test_flexgear_run_writes_the_band_table(tmp_path):
     assert rows[0].startswith("nominal_hz,") and len(rows) == 1 + len(summary["erp_dB"])
     first = rows[1].split(",")
     assert float(first[2]) == pytest.approx(summary["erp_dB"][0], abs=1e-4)
+
+
+def test_the_bench_report_shows_the_housing_noise(tmp_path):
+    """flexgear bench of the pair in its box (rigid and equivalent models): report.md has
+    the housing-noise table with each model's summed ERP level from its summary."""
+    import json
+
+    from flexgear import cli
+    path = tmp_path / "box.toml"
+    path.write_text(_text())
+    assert cli.main(["bench", str(path), "--models", "rigid,equivalent", "--reference", "equivalent",
+                     "--out", str(tmp_path / "bench"), "--end-time", "0.03", "--jobs", "1"]) == 0
+    report = (tmp_path / "bench" / "report.md").read_text()
+    assert "## Housing noise" in report
+    for model in ("rigid", "equivalent"):
+        level = json.loads((tmp_path / "bench" / model / "summary.json").read_text())["housing_bands"]["erp_sum_dB"]
+        assert f"| {model} | " in report and f"{level:.4g}" in report
