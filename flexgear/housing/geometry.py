@@ -323,16 +323,27 @@ def _boss_box(h: BoxHousing, b: Boss) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _check_boss_clearances(h: BoxHousing, bosses: tuple[Boss, ...]) -> None:
-    """No two bosses touch: circles apart on one wall, depths apart on opposite
-    walls where the circles overlap, bounding boxes apart on perpendicular walls."""
+    """Bosses on one wall may overlap (the solid fuses them, as the bearing bosses
+    of neighbouring shafts merge in a cast housing) but their bores keep a ligament
+    of at least the wall thickness between them; on opposite walls, where the
+    circles overlap, the depths stay apart; on perpendicular walls the bounding
+    boxes stay apart."""
     for j, b in enumerate(bosses):
         for i, a in enumerate(bosses[:j]):
             ka, kb = AXIS_OF_WALL[a.wall], AXIS_OF_WALL[b.wall]
             label = f"bosses[{j}].centre"
             gap = math.dist(a.centre, b.centre) - 0.5 * (a.outer_diameter + b.outer_diameter)
             if ka == kb:
-                if a.wall == b.wall and gap <= 0.0:
-                    raise HousingGeometryError(label, f"boss {b.name!r} overlaps boss {a.name!r} on wall {a.wall}")
+                ligament = math.dist(a.centre, b.centre) - 0.5 * (a.bore_diameter + b.bore_diameter)
+                if a.wall == b.wall and math.dist(a.centre, b.centre) < 0.5 * max(a.bore_diameter, b.bore_diameter):
+                    raise HousingGeometryError(label, f"boss {b.name!r} overlaps the bore of boss {a.name!r} on "
+                                               f"wall {a.wall} (their axes are "
+                                               f"{math.dist(a.centre, b.centre) * 1e3:.4g} mm apart)")
+                if a.wall == b.wall and ligament < h.wall_thickness * (1.0 - 1e-12):
+                    raise HousingGeometryError(label, f"the bore of boss {b.name!r} comes within "
+                                               f"{ligament * 1e3:.4g} mm of the bore of boss {a.name!r} on wall "
+                                               f"{a.wall}: the ligament between them must be at least the wall "
+                                               f"thickness, {h.wall_thickness * 1e3:.4g} mm")
                 if a.wall != b.wall and gap <= 0.0 and a.depth + b.depth >= h.size[ka]:
                     raise HousingGeometryError(f"bosses[{j}].depth", f"boss {b.name!r} meets boss {a.name!r} "
                                                "from the opposite wall")

@@ -47,7 +47,7 @@ from flexgear.model.gearbox import (
     StressSection,
     Synchronizer,
 )
-from flexgear.model.housing_box import DEFAULT_BAND_HZ, FootSpec, box_geometry, check_mesh_size
+from flexgear.model.housing_box import DEFAULT_BAND_HZ, DEFAULT_BORE_RATIO, FootSpec, box_geometry, check_mesh_size
 from flexgear.model.housing import (
     HOUSING_KINDS,
     RESERVED_KINDS,
@@ -223,6 +223,8 @@ PLAUSIBLE: dict[tuple[str, str], tuple[float, float]] = {
     ("housing", "mesh_size_mm"): (0.05, 1000.0),
     ("housing", "band_hz"): (1.0, 1e5),
     ("housing", "damping_beta_s"): (0.0, 1e-2),
+    ("housing", "boss_bore_ratio"): (1.05, 5.0),
+    ("housing", "boss_wall_mm"): (0.5, 500.0),
     ("housing_mount", "position_mm"): (-1e4, 1e4),
     ("housing_mount", "pad_mm"): (0.1, 1e4),
     ("housing_mount", "height_mm"): (0.01, 1e3),
@@ -249,7 +251,8 @@ MAX_SAMPLES = 5e6                 # end_time / output_period (memory of the resu
 
 #: The [housing] keys of one kind only (the loader refuses them with the other kind).
 _HOUSING_ONLY = {"rigid": ("mass_kg", "inertia_kg_m2"),
-                 "box": ("material", "size_mm", "wall_thickness_mm", "mesh_size_mm", "band_hz", "damping_beta_s")}
+                 "box": ("material", "size_mm", "wall_thickness_mm", "mesh_size_mm", "band_hz", "damping_beta_s",
+                         "boss_bore_ratio", "boss_wall_mm")}
 
 
 def plausible_text(kind: str, key: str) -> str:
@@ -291,7 +294,7 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "drag": ("gear", "constant_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad", "reference"),
     "shift": ("time_s", "engaged"),
     "housing": ("kind", "bearings", "mass_kg", "inertia_kg_m2", "centre_mm", "mount", "material", "size_mm",
-                "wall_thickness_mm", "mesh_size_mm", "band_hz", "damping_beta_s"),
+                "wall_thickness_mm", "mesh_size_mm", "band_hz", "damping_beta_s", "boss_bore_ratio", "boss_wall_mm"),
     "housing_mount": ("name", "position_mm", "stiffness_N_per_m", "damping_N_s_per_m",
                       "rotational_stiffness_Nm_per_rad", "rotational_damping_Nm_s_per_rad", "wall", "pad_mm",
                       "height_mm"),
@@ -1330,6 +1333,9 @@ class _Loader:
         mesh_size = t.number("mesh_size_mm", None, check=_gt(0))
         band = t.number("band_hz", DEFAULT_BAND_HZ, check=_gt(0), what="frequency band of interest [Hz]")
         beta = t.number("damping_beta_s", None, check=_ge(0))
+        bore_ratio = t.number("boss_bore_ratio", DEFAULT_BORE_RATIO, check=_gt(1),
+                              what="bore of a generated boss / the shaft's outer diameter at the bearing")
+        boss_wall = t.number("boss_wall_mm", None, check=_gt(0), what="radial wall of a generated boss [mm]")
         on = []
         for name in listed:
             b = next(x for x in gearbox.bearings if x.name == name)
@@ -1344,7 +1350,8 @@ class _Loader:
             self.fail(f"{t.path}.{err.field}", err.reason)
 
         try:
-            box = box_geometry(material, size, centre, wall, on, mounts, feet)
+            box = box_geometry(material, size, centre, wall, on, mounts, feet, bore_ratio=bore_ratio,
+                               boss_wall=boss_wall)
             check_mesh_size(box, mesh_size)
         except HousingGeometryError as err:
             fail(err)

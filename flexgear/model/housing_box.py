@@ -16,11 +16,17 @@ Generated bosses, one per bearing on the housing, named like it, on the z wall
   depth = max(2 d, t) inward and protrusion = max(0, t − 2 d) outward, so the bore's
   middle, (depth − protrusion) / 2 = d inward of the face, is at the bearing's z
   (t: the wall thickness; a boss reaches at least through the wall);
-* bore diameter = 2 × the shaft's outer diameter at the bearing. Assumption: the
-  case gives no bearing outer diameter; a rolling bearing's outer diameter is
-  about twice its bore (the order of the ISO 15 boundary-dimension series of
-  deep-groove ball bearings);
-* boss outer diameter = bore + 4 t (assumption: a boss wall twice the housing wall).
+* bore diameter = ``bore_ratio`` × the shaft's outer diameter at the bearing
+  (default :data:`DEFAULT_BORE_RATIO` = 2). Assumption: the case gives no bearing
+  outer diameter; a rolling bearing's outer diameter is about twice its bore in
+  the 62 series of ISO 15's boundary dimensions (6208: 40 × 80 mm), 1.7 times in
+  the 60 series (6008: 40 × 68 mm);
+* boss outer diameter = bore + 2 × ``boss_wall`` (default 2 t: a boss wall twice
+  the housing wall).
+
+Bosses on one wall may overlap: the solid fuses them, as the bosses of
+neighbouring shafts merge in a cast housing; their bores must keep a ligament of at
+least t (flexgear/housing/geometry.py).
 
 Feet, one per ``[[housing.mount]]``: a pad block of ``pad`` (the two in-plane
 extents, :data:`~flexgear.housing.geometry.IN_PLANE` order) and ``height`` on the
@@ -37,13 +43,15 @@ from flexgear.housing.geometry import AXIS_OF_WALL, IN_PLANE, Boss, BoxHousing, 
 from flexgear.model.housing import HousingMount
 
 __all__ = ["FootSpec", "box_geometry", "generated_boss", "check_mesh_size", "MAX_DOFS", "DEFAULT_BAND_HZ",
-           "DEFAULT_PAD", "POSITION_TOL"]
+           "DEFAULT_PAD", "POSITION_TOL", "DEFAULT_BORE_RATIO"]
 
 #: The largest housing mesh the loader accepts [DOF] (estimate_housing_mesh): about
 #: 6.3 GB of memory to mesh, assemble and reduce (21 kB per DOF, flexgear/housing/mesh.py).
 MAX_DOFS = 300_000
 #: The frequency band of interest without ``band_hz`` [Hz].
 DEFAULT_BAND_HZ = 2000.0
+#: Bore diameter / shaft outer diameter of a generated boss without ``boss_bore_ratio``.
+DEFAULT_BORE_RATIO = 2.0
 #: A foot's pad without ``pad_mm`` [m].
 DEFAULT_PAD = (0.05, 0.05)
 #: How far a mount position may lie off its pad face [m] (round-off of values read in mm).
@@ -60,14 +68,17 @@ class FootSpec:
     height: float | None = None
 
 
-def generated_boss(name: str, shaft_xy, z: float, shaft_diameter: float, centre, size, t: float) -> Boss:
+def generated_boss(name: str, shaft_xy, z: float, shaft_diameter: float, centre, size, t: float,
+                   bore_ratio: float = DEFAULT_BORE_RATIO, boss_wall: float | None = None) -> Boss:
     """The boss of the bearing ``name`` at ``z`` [m] on a shaft at ``shaft_xy`` of outer
-    diameter ``shaft_diameter`` [m], in the box ``centre``, ``size`` of wall ``t``
-    (module docstring)."""
+    diameter ``shaft_diameter`` [m], in the box ``centre``, ``size`` of wall ``t``;
+    bore = ``bore_ratio`` × the shaft diameter, outer diameter = bore + 2 ``boss_wall``
+    [m] (None: 2 t) (module docstring)."""
     lo, hi = centre[2] - 0.5 * size[2], centre[2] + 0.5 * size[2]
     wall, d = ("z-", z - lo) if z - lo <= hi - z else ("z+", hi - z)
-    bore = 2.0 * shaft_diameter
-    return Boss(name, wall, (float(shaft_xy[0]), float(shaft_xy[1])), bore, bore + 4.0 * t,
+    bore = bore_ratio * shaft_diameter
+    rim = 2.0 * t if boss_wall is None else boss_wall
+    return Boss(name, wall, (float(shaft_xy[0]), float(shaft_xy[1])), bore, bore + 2.0 * rim,
                 max(2.0 * d, t), max(0.0, t - 2.0 * d))
 
 
@@ -102,7 +113,8 @@ def _case_error(err: HousingGeometryError, bosses: tuple[Boss, ...]) -> HousingG
     if m:
         j = int(m.group(1))
         return HousingGeometryError(f"bearings[{j}]", f"the boss generated for bearing {bosses[j].name!r} "
-                                    f"({err.field.split('.', 1)[-1]}): {err.reason}")
+                                    f"({err.field.split('.', 1)[-1]}): {err.reason} (boss_bore_ratio and "
+                                    f"boss_wall_mm size the generated bosses)")
     m = re.match(r"feet\[(\d+)\](?:\.(\w+))?", err.field)
     if m:
         key = _FOOT_KEYS.get((m.group(2) or "").split("[")[0])
@@ -114,14 +126,16 @@ def _case_error(err: HousingGeometryError, bosses: tuple[Boss, ...]) -> HousingG
     return err
 
 
-def box_geometry(material, size, centre, t: float, bearings, mounts, feet, name: str = "housing") -> BoxHousing:
+def box_geometry(material, size, centre, t: float, bearings, mounts, feet, name: str = "housing",
+                 bore_ratio: float = DEFAULT_BORE_RATIO, boss_wall: float | None = None) -> BoxHousing:
     """The :class:`BoxHousing` of the case (module docstring).
 
     bearings : (name, shaft (x, y), z, shaft outer diameter) of each bearing on the
     housing [m]; mounts : the :class:`HousingMount` items; feet : one
-    :class:`FootSpec` per mount. Raises HousingGeometryError with the case's field
+    :class:`FootSpec` per mount; bore_ratio, boss_wall [m]: the generated bosses'
+    (:func:`generated_boss`). Raises HousingGeometryError with the case's field
     (relative to ``[housing]``)."""
-    bosses = tuple(generated_boss(n, xy, z, d, centre, size, t) for n, xy, z, d in bearings)
+    bosses = tuple(generated_boss(n, xy, z, d, centre, size, t, bore_ratio, boss_wall) for n, xy, z, d in bearings)
     try:
         built = tuple(_foot(m, s, i, centre, size, t) for i, (m, s) in enumerate(zip(mounts, feet)))
         return BoxHousing(tuple(size), t, material, bosses, built, tuple(centre), name)

@@ -195,7 +195,7 @@ def test_the_second_build_hits_the_cache(built):
 
 
 @pytest.mark.parametrize("text, field, reason", [
-    (_text(z_input_1=15.0), "housing.bearings[1]", "'input_1' overlaps boss 'input_0'"),
+    (_text(z_input_1=15.0), "housing.bearings[1]", "'input_1' overlaps the bore of boss 'input_0'"),
     (_text(y_left=-64.0), "housing.mount[0] (left).position_mm", "not on the pad face"),
     (_text().replace('band_hz = 500.0', 'band_hz = 500.0\nmass_kg = 3.0'), "housing.mass_kg", "not a key"),
     (_text().replace('mesh_size_mm = 25.0', 'mesh_size_mm = 1.0'), "housing.mesh_size_mm", "above the limit"),

@@ -60,14 +60,19 @@ def test_invalid_geometry_names_the_field(make, field):
     assert isinstance(err.value, ValueError) and str(err.value).startswith(field + ":")
 
 
-def test_bosses_that_touch_are_refused():
+def test_bosses_whose_bores_come_closer_than_a_wall_are_refused():
+    """Bosses on one wall may overlap (the solid fuses them); their bores keep a
+    ligament of at least the wall thickness (6 mm)."""
     h = small_housing()
-    near = Boss("d", "z-", (0.0, -0.035), 0.02, 0.035, 0.02)  # 45 mm apart, radii 35 + 17.5 mm
-    with pytest.raises(HousingGeometryError, match="overlaps boss 'a'") as err:
+    near = Boss("d", "z-", (0.0, -0.035), 0.05, 0.07, 0.02)  # 45 mm apart, bore radii 20 + 25 mm: no ligament
+    with pytest.raises(HousingGeometryError, match="bore of boss 'a'") as err:
         dataclasses.replace(h, bosses=h.bosses + (near,))
     assert err.value.field == "bosses[3].centre"
-    apart = Boss("d", "z-", (0.0, -0.045), 0.01, 0.02, 0.02)  # gap 0.055 − 0.045 = 10 mm: fine
-    assert dataclasses.replace(h, bosses=h.bosses + (apart,)).bosses[-1].name == "d"
+    thin = Boss("d", "z-", (0.0, -0.035), 0.0381, 0.06, 0.02)  # ligament 45 − 20 − 19.05 = 5.95 mm < 6 mm
+    with pytest.raises(HousingGeometryError, match="ligament"):
+        dataclasses.replace(h, bosses=h.bosses + (thin,))
+    fused = Boss("d", "z-", (0.0, -0.035), 0.02, 0.035, 0.02)  # outer circles overlap (52.5 > 45 mm), ligament 15 mm
+    assert dataclasses.replace(h, bosses=h.bosses + (fused,)).bosses[-1].name == "d"
     deep = dataclasses.replace(h.bosses[1], depth=0.1)  # meets boss a (20 mm) from z+: 0.1 + 0.02 >= 0.12
     with pytest.raises(HousingGeometryError, match="opposite wall") as err:
         dataclasses.replace(h, bosses=(h.bosses[0], deep, h.bosses[2]))

@@ -14,7 +14,8 @@ from flexgear.housing.geometry import AXIS_OF_WALL, IN_PLANE, HousingGeometryErr
 from flexgear.housing.mesh import estimate_housing_mesh, housing_mesh_key, mesh_housing
 from flexgear.housing.reduction import housing_matrices
 
-from housing_fixtures import STEEL, exact_volume, small_housing  # noqa: E402
+from housing_fixtures import STEEL, WALL, exact_volume, small_housing  # noqa: E402
+from flexgear.housing.geometry import Boss, BoxHousing  # noqa: E402
 
 H = 0.015  # element size [m], 2.5 wall thicknesses
 
@@ -145,3 +146,30 @@ def test_cache_reuses_checks_and_rebuilds(housing, mesh, tmp_path, monkeypatch):
     rebuilt = mesh_housing(housing, H, cache_dir=tmp_path)
     assert calls == [1] and rebuilt.content_hash == first.content_hash
     assert housing_mesh_key(housing, 0.016) != housing_mesh_key(housing, H)
+
+
+def _lens_area(R1: float, R2: float, d: float) -> float:
+    """Area common to two circles of radii R1, R2 whose centres are d apart (the
+    circular-segment sum; E. W. Weisstein, "Circle-Circle Intersection", MathWorld)."""
+    a1 = R1 * R1 * math.acos((d * d + R1 * R1 - R2 * R2) / (2 * d * R1))
+    a2 = R2 * R2 * math.acos((d * d + R2 * R2 - R1 * R1) / (2 * d * R2))
+    return a1 + a2 - 0.5 * math.sqrt((-d + R1 + R2) * (d + R1 - R2) * (d - R1 + R2) * (d + R1 + R2))
+
+
+def test_overlapping_bosses_fuse_and_keep_both_seats():
+    """Two bosses of equal depth on z− whose outer circles overlap (the bearing bosses
+    of neighbouring shafts): the solid is their union, so the volume is the two bosses'
+    minus the lens they share over the length inside the wall, and each bore is a seat
+    of its own. Measured: volume +2.3e-5 relative (the lens is 5.6e-3 of the volume);
+    seat areas 0.976 / 0.978 of 2πRL."""
+    depth = 0.03
+    a = Boss("p", "z-", (-0.03, 0.0), 0.03, 0.06, depth)
+    b = Boss("q", "z-", (0.015, 0.0), 0.026, 0.05, depth)  # 45 mm apart: radii 30 + 25, bores 15 + 13 (17 mm ligament)
+    h = BoxHousing((0.2, 0.16, 0.12), WALL, STEEL, (a, b), ())
+    m = mesh_housing(h, H)
+    _, M = housing_matrices(m, STEEL)
+    lens = _lens_area(0.03, 0.025, 0.045) * (depth - WALL)
+    assert M.sum() / (3.0 * STEEL.density) == pytest.approx(exact_volume(h) - lens, rel=5e-5)
+    for boss in (a, b):
+        faces = m.interface_nodes(boss.name, "seat")
+        assert faces.area / (math.pi * boss.bore_diameter * boss.length) == pytest.approx(1.0, abs=0.05)
