@@ -2,6 +2,7 @@
 :class:`~flexgear.builders.parts.housing_support.ReducedHousing`.
 
     reduced = box_housing_from_case(case)      # via housing_from_case(case)
+    mesh, reduced, shapes = box_housing_with_shapes(case)   # + the nodal shapes (reduces again)
 
 The case's :class:`~flexgear.housing.geometry.BoxHousing` (built and checked by the
 loader, flexgear/model/housing_box.py) → :func:`~flexgear.housing.mesh.mesh_housing`
@@ -28,7 +29,7 @@ from flexgear.fe.shaft_mesh import DEFAULT_CACHE_DIR
 from flexgear.model.housing import mount_matrices
 from flexgear.model.housing_box import MAX_DOFS
 
-__all__ = ["box_housing_from_case", "reduced_cache_path"]
+__all__ = ["box_housing_from_case", "box_housing_with_shapes", "reduced_cache_path"]
 
 _FORMAT = "flexgear-box-housing-reduced-1"
 
@@ -63,26 +64,50 @@ def reduced_cache_path(cache_dir: str | os.PathLike, key: str) -> Path:
     return Path(cache_dir) / f"housing_reduced_{key[:24]}.npz"
 
 
-def box_housing_from_case(case, cache_dir: str | os.PathLike | None = DEFAULT_CACHE_DIR) -> ReducedHousing:
-    """The ReducedHousing of the case's box housing (module docstring); ``cache_dir``
-    None: no cache (mesh nor reduced housing)."""
+def _prepared(case, cache_dir):
+    """(mesh, cutoff [Hz], mounts, cache key, cache path or None) of the case's box housing."""
     from flexgear.housing.mesh import mesh_housing
-    from flexgear.housing.reduction import DEFAULT_MAX_MODES, cutoff_for_band, reduce_housing
-    from flexgear.housing.superelement import fe_housing
+    from flexgear.housing.reduction import DEFAULT_MAX_MODES, cutoff_for_band
     h = case.housing
-    if h.kind != "box" or h.box is None:
-        raise ValueError(f"housing.kind {h.kind!r}: not a box housing")
+    if h is None or h.kind != "box" or h.box is None:
+        raise ValueError(f"housing.kind {getattr(h, 'kind', None)!r}: not a box housing")
     mesh = mesh_housing(h.box, h.mesh_size, cache_dir=cache_dir, max_dofs=MAX_DOFS)
     cutoff = cutoff_for_band(h.band)
     mounts = {m.name: mount_matrices(m) for m in h.mounts}
     key = _key(mesh, h, cutoff, mounts, DEFAULT_MAX_MODES)
     path = None if cache_dir is None else reduced_cache_path(cache_dir, key)
-    cached = None if path is None else load_arrays(path, key)
-    if cached is not None:
-        return _from_arrays(cached, mounts, h.damping_beta)
+    return mesh, cutoff, mounts, key, path
+
+
+def _reduced(case, mesh, cutoff: float, mounts: dict, key: str, path):
+    """(ReducedHousing, nodal shapes): the reduction run, the arrays cached at ``path``."""
+    from flexgear.housing.reduction import DEFAULT_MAX_MODES, reduce_housing
+    from flexgear.housing.superelement import fe_housing
+    h = case.housing
     basis, shapes = reduce_housing(mesh, h.box.material, cutoff_hz=cutoff, max_modes=DEFAULT_MAX_MODES,
                                    return_shapes=True)
     reduced = fe_housing(mesh, basis, shapes, mounts=mounts, damping_beta=h.damping_beta)
     if path is not None:
         save_arrays(path, key, _arrays(reduced))
-    return reduced
+    return reduced, shapes
+
+
+def box_housing_from_case(case, cache_dir: str | os.PathLike | None = DEFAULT_CACHE_DIR) -> ReducedHousing:
+    """The ReducedHousing of the case's box housing (module docstring); ``cache_dir``
+    None: no cache (mesh nor reduced housing)."""
+    mesh, cutoff, mounts, key, path = _prepared(case, cache_dir)
+    cached = None if path is None else load_arrays(path, key)
+    if cached is not None:
+        return _from_arrays(cached, mounts, case.housing.damping_beta)
+    return _reduced(case, mesh, cutoff, mounts, key, path)[0]
+
+
+def box_housing_with_shapes(case, cache_dir: str | os.PathLike | None = DEFAULT_CACHE_DIR):
+    """(mesh, ReducedHousing, nodal shapes (3 n_nodes, n)) of the case's box housing:
+    column j of the shapes is the displacement field of reduced coordinate j
+    (``u = shapes @ q_h``, DOF ``3 i + c``). The shapes are not cached, so this
+    always runs the reduction (the mesh comes from the cache), and refreshes the
+    cached reduced housing of :func:`box_housing_from_case`."""
+    mesh, cutoff, mounts, key, path = _prepared(case, cache_dir)
+    reduced, shapes = _reduced(case, mesh, cutoff, mounts, key, path)
+    return mesh, reduced, shapes

@@ -81,6 +81,7 @@ __all__ = [
     "DEFAULT_MAX_MODES",
     "GROUP_RTOL",
     "cutoff_for_band",
+    "expanded_modes",
     "free_free_check",
     "housing_interfaces",
     "housing_matrices",
@@ -270,10 +271,24 @@ def reduced_modes(basis: ModalBasis, shapes: np.ndarray, n: int | None = None) -
     largest nodal displacement magnitude of 1 (rigid-body modes included: the
     first six frequencies are ~0).
     """
+    return expanded_modes(basis.K, basis.M, shapes, n)
+
+
+def expanded_modes(K: np.ndarray, M: np.ndarray, shapes: np.ndarray,
+                   n: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """The lowest ``n`` modes of the reduced K φ = ω² M φ expanded to the mesh,
+    u = shapes @ φ (as :func:`reduced_modes`; K may include the mounts' springs).
+
+    Returns (hz (n,), displacements (n, n_nodes, 3)), each mode scaled to a
+    largest nodal displacement magnitude of 1.
+    """
     import scipy.linalg
 
-    n = basis.n_dofs if n is None else min(int(n), basis.n_dofs)
-    lam, vec = scipy.linalg.eigh(basis.K, basis.M, subset_by_index=[0, n - 1])
+    K, M = np.asarray(K, dtype=float), np.asarray(M, dtype=float)
+    if K.shape != M.shape or K.shape[0] != np.shape(shapes)[1]:
+        raise ValueError(f"K {K.shape}, M {M.shape} and shapes {np.shape(shapes)} do not match")
+    n = K.shape[0] if n is None else min(int(n), K.shape[0])
+    lam, vec = scipy.linalg.eigh(K, M, subset_by_index=[0, n - 1])
     u = (shapes @ vec).T.reshape(n, -1, 3)
     peak = np.linalg.norm(u, axis=2).max(axis=1)
     return np.sqrt(np.clip(lam, 0.0, None)) / (2.0 * math.pi), u / np.where(peak > 0, peak, 1.0)[:, None, None]

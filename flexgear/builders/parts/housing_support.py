@@ -107,17 +107,26 @@ class ReducedHousing:
     def n(self) -> int:
         return int(np.shape(self.mass)[0])
 
-    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(M, K, D) of the housing on its mounts: K + Σ_m S_mᵀ k_m S_m, D (or β K)
-        + Σ_m S_mᵀ c_m S_m."""
-        M, K = np.asarray(self.mass, float), np.asarray(self.stiffness, float)
-        D = np.asarray(self.damping, float) if self.damping is not None else self.damping_beta * K
-        K, D = K.copy(), D.copy()
+    def mount_matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """(Σ_m S_mᵀ k_m S_m, Σ_m S_mᵀ c_m S_m), n × n: the mounts' springs and
+        dampers to ground on the reduced coordinates (a spring k between the
+        interface point's motion S_m q_h and the fixed ground stores
+        ½ (S_m q_h)ᵀ k (S_m q_h): the congruence of k by S_m)."""
+        n = self.n
+        K, D = np.zeros((n, n)), np.zeros((n, n))
         for name, (k, c) in self.mounts.items():
             s = np.asarray(self.interfaces[name], float)
             K += s.T @ np.asarray(k, float) @ s
             D += s.T @ np.asarray(c, float) @ s
-        return M, K, D
+        return K, D
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M, K, D) of the housing on its mounts: K + Σ_m S_mᵀ k_m S_m, D (or β K)
+        + Σ_m S_mᵀ c_m S_m (:meth:`mount_matrices`)."""
+        M, K = np.asarray(self.mass, float), np.asarray(self.stiffness, float)
+        D = np.asarray(self.damping, float) if self.damping is not None else self.damping_beta * K
+        k_mounts, c_mounts = self.mount_matrices()
+        return M, K + k_mounts, D + c_mounts
 
     def radiation_matrix(self) -> np.ndarray | None:
         """G = Bᵀ diag(A) B (n × n): Σ_i A_i v_i² = q̇ᵀ G q̇; None without a surface."""
@@ -183,7 +192,8 @@ class HousingConnection(BearingConnection):
     """A bearing on the housing: its force, the housing node (the assembly records
     it: ``nodes``), and ``linearised`` = (shaft nodes, m, k) for ``flexgear modes``,
     which counts the bearing as its spring to ground (the housing's own modes are
-    not in the system modes yet)."""
+    not in the system modes yet; ``flexgear modes`` lists them on their own,
+    flexgear/analysis/housing_modes.py)."""
 
     nodes: tuple = ()
     linearised: tuple = ()
