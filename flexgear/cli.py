@@ -279,6 +279,37 @@ def _crossing_lines(diagram, model: str, loaded_only: bool) -> list[str]:
     return lines
 
 
+def _housing_modes(case, count: int, folder):
+    """The case's housing modes (None without a housing); with ``folder`` and a box
+    housing, its free and mounted mode shapes written there as VTU."""
+    if case.housing is None:
+        return None
+    from flexgear.analysis.housing_modes import housing_modes, write_housing_mode_shapes
+    log.info("housing modes (%s)", case.housing.kind)
+    if folder is not None and case.housing.kind == "box":
+        return write_housing_mode_shapes(case, folder, n=count)
+    return housing_modes(case, n=count)
+
+
+def _housing_lines(h) -> list[str]:
+    """The "housing" section of ``flexgear modes``."""
+    hz = lambda values: ", ".join(f"{v:.1f}" for v in values) + " Hz" if values else "none"  # noqa: E731
+    head = f"  housing ({h.kind}, {_plural(h.coordinates, 'coordinate')}"
+    if h.cutoff_hz is not None:
+        head += (f"; Craig-Bampton, modes below the cutoff {h.cutoff_hz:.0f} Hz, within 0.5 % of the full "
+                 f"FE model below the band {h.band_hz:.0f} Hz, upper bounds above it")
+    lines = [head + "):"]
+    if h.free_hz or h.kind != "rigid":
+        lines.append(f"    free-free ({_plural(h.rigid_body_modes, 'rigid-body mode')} at ~0 Hz left out): "
+                     f"{hz(h.free_hz)}")
+    else:
+        lines.append(f"    free-free: a rigid body, {_plural(h.rigid_body_modes, 'rigid-body mode')} at 0 Hz only")
+    lines.append(f"    on its mounts (springs to ground, gearbox not attached): {hz(h.mounted_hz)}")
+    lines.append("    note: not coupled into the system modes above (there the bearings on the housing are "
+                 "springs to ground)")
+    return lines
+
+
 def cmd_modes(args) -> int:
     import json
 
@@ -298,6 +329,9 @@ def cmd_modes(args) -> int:
         from flexgear.analysis.shape_export import mode_shapes, shape_builder
         shapes = mode_shapes(case, shape_builder(args.model) if args.model == "modal" else builder, n=args.count)
         written = shapes.write(folder)
+    housing = _housing_modes(case, args.count, folder)
+    if housing is not None:
+        written = list(written) + [Path(f) for f in housing.files]
     if args.json:
         out = {"model": args.model,
                "shafts": {name: {**d["free_free"], "supported": d["supported"]} for name, d in shafts.items()},
@@ -309,6 +343,8 @@ def cmd_modes(args) -> int:
                 "states": [{"label": st.label, "time_s": st.time, "engaged": list(st.engaged),
                             "rpm_range": list(st.rpm_range)} for st in diagram.states],
                 "crossings": [c.as_dict() for c in diagram.inside()]}
+        if housing is not None:
+            out["housing"] = housing.as_dict()
         if folder is not None:
             out["shapes"] = {"folder": str(folder.resolve()), "files": [p.name for p in written]}
         print(json.dumps(out, indent=2))
@@ -344,8 +380,13 @@ def cmd_modes(args) -> int:
         if idle or near:
             print(f"    + {_plural(idle, 'crossing')} of idle pairs, {_plural(near, 'near miss', 'near misses')} "
                   f"(±{diagram.near:.0%}): flexgear interference {args.case} --model {args.model}")
+    if housing is not None:
+        for line in _housing_lines(housing):
+            print(line)
     if folder is not None:
         kinds = "PNG plots and VTU meshes" if args.model == "modal" else "PNG plots"
+        if housing is not None and housing.files:
+            kinds += ", the housing's VTU meshes"
         print(f"mode shapes ({kinds}, {_plural(len(written), 'file')}) in {folder.resolve()}")
     return 0
 
@@ -562,18 +603,23 @@ def build_parser() -> argparse.ArgumentParser:
                         "(default: the case's solver.modal_formulation)")
     p.set_defaults(func=cmd_run)
     p = add("modes",
-                       help="natural frequencies of each shaft and of the linearised gearbox, and the "
-                            "interference crossings inside the operating speed range")
+                       help="natural frequencies of each shaft and of the linearised gearbox, the "
+                            "interference crossings inside the operating speed range, and with a [housing] "
+                            "the housing's own modes: free-free (rigid-body modes left out) and on its "
+                            "mounts (gearbox not attached), in Hz")
     p.add_argument("case", help=case_help)
     p.add_argument("--model", default="equivalent", choices=sorted(BUILDERS),
                    help="the model whose mass and stiffness are used")
-    p.add_argument("--count", type=_positive_int, default=20, help="number of system modes")
+    p.add_argument("--count", type=_positive_int, default=20,
+                   help="number of system modes (and at most as many of each housing list)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table (default: a table)")
     p.add_argument("--shapes", metavar="DIR",
                    help="write the system modes' shapes into DIR: modes_<model>_<shaft>.png per shaft, and for "
                         "the modal model modes_modal_<shaft>.vtu (Tet10 mesh, one displacement vector per mode, "
                         "for ParaView; the modal model's shapes are computed without the fixed-interface "
-                        "cutoff) (default: none)")
+                        "cutoff); with a box housing also modes_housing_free.vtu and modes_housing_mounted.vtu "
+                        "(its free and mounted modes on its mesh; runs the housing's reduction again) "
+                        "(default: none)")
     p.set_defaults(func=cmd_modes)
     p = add("interference",
             help="interference (Campbell) diagram: every engaged-gear state's modes against the mesh "

@@ -9,9 +9,8 @@ model (:class:`~flexgear.builders.parts.housing_support.ReducedHousing`), f = ω
   modes: six rigid-body modes at (numerically) 0 Hz, then the elastic ones, each an
   upper bound of the full finite-element model's (Rayleigh-Ritz). The rigid-body
   modes are counted and left out of the list: an eigenvalue λ ≤
-  :data:`NEAR_ZERO_RTOL` × λ_max (λ_max the largest eigenvalue of the free and the
-  mounted problem) is one. A rigid housing (M = diag(m I, J_c), K = 0) has only
-  the six rigid-body modes.
+  :data:`NEAR_ZERO_RTOL` × λ_max (λ_max the free problem's largest) is one. A rigid
+  housing (M = diag(m I, J_c), K = 0: every λ = 0) has only the six rigid-body modes.
 * **mounted** — K + Σ_m S_mᵀ k_m S_m, the mounts' 6 × 6 springs to ground at their
   interface points (the very matrix the simulation uses:
   :meth:`ReducedHousing.mount_matrices`), the bearings' springs left out (the
@@ -99,8 +98,7 @@ def _hz(lam: np.ndarray) -> np.ndarray:
 
 def _selection(lam_free: np.ndarray, lam_mounted: np.ndarray, n: int, below_hz: float | None):
     """(indices of the listed free modes, rigid-body count, indices of the listed mounted modes)."""
-    scale = max(float(np.abs(lam_free).max(initial=0.0)), float(np.abs(lam_mounted).max(initial=0.0)))
-    rigid = lam_free <= NEAR_ZERO_RTOL * scale
+    rigid = lam_free <= NEAR_ZERO_RTOL * float(np.abs(lam_free).max(initial=0.0))  # K = 0: all (λ = 0 exactly)
     limit = math.inf if below_hz is None else (2.0 * math.pi * below_hz) ** 2
     free = np.flatnonzero(~rigid & (lam_free < limit))[:n]
     mounted = np.flatnonzero(lam_mounted < limit)[:n]

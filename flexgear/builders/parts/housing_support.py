@@ -173,14 +173,20 @@ def rigid_surface(centre, points, normals) -> np.ndarray:
 def housing_from_case(case) -> ReducedHousing:
     """The ReducedHousing of the case's rigid ``[housing]``: its seats at the bearing
     points (shaft x, y, bearing z) of the bearings on it. (Kind "box", the
-    Craig-Bampton box, is flexgear/housing/from_case.py; the assembly picks.)"""
+    Craig-Bampton box, is flexgear/housing/from_case.py; the assembly picks.) A case
+    cut down to part of its gearbox (one shaft alone, as
+    :func:`~flexgear.analysis.modes.shaft_modes` builds it) keeps the seats of the
+    listed bearings it still has (the loader has checked the names of the whole case)."""
     h = case.housing
     if h.kind != "rigid":
         raise ValueError(f"housing.kind {h.kind!r}: only \"rigid\" is built")
     gb = case.gearbox
+    present = {b.name: b for b in gb.bearings}
     seats = {}
     for name in h.bearings:
-        b = next(x for x in gb.bearings if x.name == name)
+        b = present.get(name)
+        if b is None:
+            continue
         x, y = gb.shaft(b.shaft).position
         seats[name] = (x, y, b.z_position)
     return rigid_housing(h.mass, h.inertia, h.centre, seats, {m.name: m.position for m in h.mounts},
