@@ -190,7 +190,8 @@ def test_box_mounted_modes_approach_the_fixed_at_mounts_modes(box):
     assert fixed_dofs.size == 12
     keep = np.setdiff1d(np.arange(reduced.n), fixed_dofs)
     Kr, Mr = np.asarray(reduced.stiffness), np.asarray(reduced.mass)
-    fixed = np.sqrt(scipy.linalg.eigh(Kr[np.ix_(keep, keep)], Mr[np.ix_(keep, keep)], eigvals_only=True)) / (2 * math.pi)
+    lam_fixed = scipy.linalg.eigh(Kr[np.ix_(keep, keep)], Mr[np.ix_(keep, keep)], eigvals_only=True)
+    fixed = np.sqrt(lam_fixed) / (2 * math.pi)
     lam_free = np.clip(scipy.linalg.eigh(Kr, Mr, eigvals_only=True), 0.0, None)
     free_all = np.sqrt(lam_free) / (2 * math.pi)
     n = 12
