@@ -107,17 +107,26 @@ class ReducedHousing:
     def n(self) -> int:
         return int(np.shape(self.mass)[0])
 
-    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(M, K, D) of the housing on its mounts: K + Σ_m S_mᵀ k_m S_m, D (or β K)
-        + Σ_m S_mᵀ c_m S_m."""
-        M, K = np.asarray(self.mass, float), np.asarray(self.stiffness, float)
-        D = np.asarray(self.damping, float) if self.damping is not None else self.damping_beta * K
-        K, D = K.copy(), D.copy()
+    def mount_matrices(self) -> tuple[np.ndarray, np.ndarray]:
+        """(Σ_m S_mᵀ k_m S_m, Σ_m S_mᵀ c_m S_m), n × n: the mounts' springs and
+        dampers to ground on the reduced coordinates (a spring k between the
+        interface point's motion S_m q_h and the fixed ground stores
+        ½ (S_m q_h)ᵀ k (S_m q_h): the congruence of k by S_m)."""
+        n = self.n
+        K, D = np.zeros((n, n)), np.zeros((n, n))
         for name, (k, c) in self.mounts.items():
             s = np.asarray(self.interfaces[name], float)
             K += s.T @ np.asarray(k, float) @ s
             D += s.T @ np.asarray(c, float) @ s
-        return M, K, D
+        return K, D
+
+    def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(M, K, D) of the housing on its mounts: K + Σ_m S_mᵀ k_m S_m, D (or β K)
+        + Σ_m S_mᵀ c_m S_m (:meth:`mount_matrices`)."""
+        M, K = np.asarray(self.mass, float), np.asarray(self.stiffness, float)
+        D = np.asarray(self.damping, float) if self.damping is not None else self.damping_beta * K
+        k_mounts, c_mounts = self.mount_matrices()
+        return M, K + k_mounts, D + c_mounts
 
     def radiation_matrix(self) -> np.ndarray | None:
         """G = Bᵀ diag(A) B (n × n): Σ_i A_i v_i² = q̇ᵀ G q̇; None without a surface."""
@@ -164,14 +173,20 @@ def rigid_surface(centre, points, normals) -> np.ndarray:
 def housing_from_case(case) -> ReducedHousing:
     """The ReducedHousing of the case's rigid ``[housing]``: its seats at the bearing
     points (shaft x, y, bearing z) of the bearings on it. (Kind "box", the
-    Craig-Bampton box, is flexgear/housing/from_case.py; the assembly picks.)"""
+    Craig-Bampton box, is flexgear/housing/from_case.py; the assembly picks.) A case
+    cut down to part of its gearbox (one shaft alone, as
+    :func:`~flexgear.analysis.modes.shaft_modes` builds it) keeps the seats of the
+    listed bearings it still has (the loader has checked the names of the whole case)."""
     h = case.housing
     if h.kind != "rigid":
         raise ValueError(f"housing.kind {h.kind!r}: only \"rigid\" is built")
     gb = case.gearbox
+    present = {b.name: b for b in gb.bearings}
     seats = {}
     for name in h.bearings:
-        b = next(x for x in gb.bearings if x.name == name)
+        b = present.get(name)
+        if b is None:
+            continue
         x, y = gb.shaft(b.shaft).position
         seats[name] = (x, y, b.z_position)
     return rigid_housing(h.mass, h.inertia, h.centre, seats, {m.name: m.position for m in h.mounts},
@@ -183,7 +198,8 @@ class HousingConnection(BearingConnection):
     """A bearing on the housing: its force, the housing node (the assembly records
     it: ``nodes``), and ``linearised`` = (shaft nodes, m, k) for ``flexgear modes``,
     which counts the bearing as its spring to ground (the housing's own modes are
-    not in the system modes yet)."""
+    not in the system modes yet; ``flexgear modes`` lists them on their own,
+    flexgear/analysis/housing_modes.py)."""
 
     nodes: tuple = ()
     linearised: tuple = ()
