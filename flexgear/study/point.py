@@ -6,7 +6,9 @@ and returns a JSON-ready summary: status, times and one metrics row per unloaded
 pair (:func:`flexgear.model.train.unloaded_pairs`: every loose gear not engaged at
 t = 0, and the pairs of fixed gears off the power path). A run that diverges or is interrupted still reports its metrics over the
 samples it computed after the settle time (``status`` says so); a point that
-cannot be built or reduced reports ``error: <type>: <message>``.
+cannot be built or reduced reports ``error: <type>: <message>``. A run with a housing
+surface also returns the housing's radiated-noise columns over the settled window
+(:mod:`flexgear.study.housing`).
 """
 from __future__ import annotations
 
@@ -68,7 +70,8 @@ def run_point(payload: dict) -> dict:
     dict
         ``status``, ``error`` (None when completed), ``wall_s`` (build + solve +
         metrics, on the worker), ``solve_s``, ``rows`` (:func:`metrics_rows`),
-        with ``fatigue`` its columns (:func:`flexgear.study.fatigue.fatigue_metrics`) and,
+        with ``fatigue`` its columns (:func:`flexgear.study.fatigue.fatigue_metrics`), with a
+        housing surface ``housing`` (:func:`flexgear.study.housing.housing_metrics`) and,
         with ``keep_result``, ``result``
     """
     t0 = time.perf_counter()
@@ -82,6 +85,8 @@ def run_point(payload: dict) -> dict:
         builder = get_builder(payload["model"])
         builder.check(case)
         built = builder.build(case)
+        from flexgear.study.housing import add_settled_bands, housing_metrics
+        add_settled_bands(built, payload.get("settle_time", 0.0))  # the housing's bands over t >= settle time
         t1 = time.perf_counter()
         try:
             result = run(built, case.solver, end_time=payload.get("end_time"), progress=False,
@@ -93,6 +98,9 @@ def run_point(payload: dict) -> dict:
         out["solve_s"] = time.perf_counter() - t1
         if result is not None:
             out["rows"] = metrics_rows(case, result, payload.get("settle_time", 0.0))
+            housing = housing_metrics(result, payload.get("settle_time", 0.0))
+            if housing is not None:
+                out["housing"] = housing
             if payload.get("spectra"):
                 from flexgear.study.spectra import point_spectra
                 out["spectra"] = point_spectra(result, payload["spectra"], payload.get("settle_time", 0.0))
