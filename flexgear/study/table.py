@@ -6,9 +6,9 @@ the rattle metrics of :data:`flexgear.study.point.METRICS` (SI units, in the
 column names), with a ``[fatigue]`` the life columns of
 :data:`flexgear.study.fatigue.FATIGUE_COLUMNS`, when a point's run has a housing surface
 the radiated-noise columns of :data:`flexgear.study.housing.HOUSING_COLUMNS` (one value
-per point, repeated on its pair rows; NaN for a point without them), then ``status``, ``wall_s`` (build + solve + metrics on the worker,
-s), ``solve_s``. A point that failed before it computed anything has NaN metrics.
-``study.parquet`` and ``study.csv`` hold the same table (written atomically):
+per point, repeated on its pair rows; NaN for a point without them), then ``status``,
+``wall_s`` (build + solve + metrics on the worker, s), ``solve_s``. A point that failed
+before it computed anything has NaN metrics. ``study.parquet`` and ``study.csv`` hold the same table (written atomically):
 
     import pandas as pd; df = pd.read_parquet("results/six_speed_rattle_study/study.parquet")
 """
