@@ -48,7 +48,11 @@ __all__ = ["StudyError", "Axis", "Point", "Study", "load_study", "loads_study"]
 
 _STUDY_KEYS = ("name", "description", "case", "models", "end_time_s", "settle_time_s", "zip")
 _AXIS_KEYS = ("name", "field", "values", "variants", "engaged", "labels")
-_REPORT_KEYS = ("x", "lines", "panels", "metric", "spectra")
+_REPORT_KEYS = ("x", "lines", "panels", "metric", "spectra", "housing_x", "housing_lines")
+#: The fields whose axes the housing-noise figure takes by default for its x and its
+#: lines (flexgear.study.housing_report): input speed, excitation level.
+HOUSING_X_FIELD = "engine.mean_speed_rpm"
+HOUSING_LINES_FIELD = "engine.acceleration_amplitude_rad_s2"
 _TOP = ("study", "set", "axis", "report", "fatigue")
 #: The rattle metric the figures draw by default (study.table columns).
 DEFAULT_METRIC = "mean_impulse_Ns"
@@ -443,7 +447,42 @@ def _report(source, raw, axes) -> dict:
     spectra = raw.get("spectra", [])
     if not isinstance(spectra, list) or not all(isinstance(c, str) and c for c in spectra):
         raise StudyError(source, "report.spectra", "give a list of channel names, e.g. [\"bearing/input_6208/y\"]")
-    return {"x": x, "lines": lines, "panels": list(panels), "metric": metric, "spectra": list(spectra)}
+    housing_x, housing_lines = _housing_roles(source, raw, axes, numeric, x, lines)
+    return {"x": x, "lines": lines, "panels": list(panels), "metric": metric, "spectra": list(spectra),
+            "housing_x": housing_x, "housing_lines": housing_lines}
+
+
+def field_of(axis: Axis) -> str | None:
+    """The case field a field axis sets (the one path of every label), else None."""
+    paths = {tuple(p for p, _ in s) for s in axis.settings}
+    if len(paths) == 1:
+        (path,) = paths
+        if len(path) == 1:
+            return path[0]
+    return None
+
+
+def _housing_roles(source, raw: dict, axes, numeric: list[str], x, lines) -> tuple:
+    """(x, lines) of the housing-noise figure: ``[report] housing_x`` / ``housing_lines``,
+    by default the axis of engine.mean_speed_rpm (else ``x``) and the axis of
+    engine.acceleration_amplitude_rad_s2 (else ``lines``, else the first other axis)."""
+    names = [a.name for a in axes]
+    by_field = {field_of(a): a.name for a in axes}
+    hx = raw.get("housing_x", by_field.get(HOUSING_X_FIELD, x))
+    if hx is not None and hx not in names:
+        raise StudyError(source, "report.housing_x", f"no axis is named {hx!r} (axes: {', '.join(names)})")
+    if hx is not None and hx not in numeric:
+        raise StudyError(source, "report.housing_x", f"axis {hx!r} has values that are not numbers")
+    if "housing_lines" in raw:
+        hl = raw["housing_lines"]
+        if hl not in names:
+            raise StudyError(source, "report.housing_lines", f"no axis is named {hl!r} (axes: {', '.join(names)})")
+        if hl == hx:
+            raise StudyError(source, "report.housing_lines", f"{hl!r} is the x axis (report.housing_x) already")
+        return hx, hl
+    rest = [n for n in names if n != hx]
+    hl = next((n for n in (by_field.get(HOUSING_LINES_FIELD), lines, *rest) if n is not None and n != hx), None)
+    return hx, hl
 
 
 def _culprit(case_field: str, seen) -> str | None:
