@@ -17,8 +17,9 @@ says completed or diverged (the key hashes the resolved case, the model, the tim
 and the flexgear version, so a changed point is a new point). A failed point is
 recorded and the study goes on. On Ctrl-C the pending points are cancelled, the
 table of what finished is written and :class:`SweepInterrupted` is raised.
-At the end the table (``study.parquet``, ``study.csv``), figures and report are
-written (:mod:`flexgear.study.table`, :mod:`flexgear.study.report`).
+At the end the table (``study.parquet``, ``study.csv``; with a housing surface also
+``housing.csv``, one row per point), figures and report are written
+(:mod:`flexgear.study.table`, :mod:`flexgear.study.housing`, :mod:`flexgear.study.report`).
 """
 from __future__ import annotations
 
@@ -142,6 +143,8 @@ def sweep(study: Study, out: str | os.PathLike, workers: int | None = None, sche
     wall = time.perf_counter() - t0
     table = study_table(study, points, summaries)
     write_table(table, out)
+    from flexgear.study.housing import write_housing_table
+    write_housing_table(table, out)
     meta = _meta(study, points, summaries, wall, len(todo))
     with staged(out / "study.json") as (tmp,):
         tmp.write_text(json.dumps(meta, indent=2, default=str))
@@ -165,6 +168,8 @@ def sweep(study: Study, out: str | os.PathLike, workers: int | None = None, sche
             from flexgear.study.figures import spectra_figure
             spectra = spectra_figure(summaries, points, roles["spectra"], out, study=study.name)
             figures += [spectra] if spectra is not None else []
+        from flexgear.study.housing_report import housing_figures
+        figures += housing_figures(table, roles, study.axis_names(), out, study=study.name)
         write_report(table, meta, out, figures)
     return table
 

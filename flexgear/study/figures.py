@@ -44,9 +44,9 @@ COMPLETED = "completed"
 #: Metric columns of the study table (SI units, the suffix names the unit).
 METRICS = tuple(POINT_METRICS)
 #: Column-name suffix → unit, longest suffix first.
-UNITS = (("_rad_s2", "rad/s²"), ("_rad_s", "rad/s"), ("_per_s", "1/s"), ("_rpm", "rpm"),
+UNITS = (("_rad_s2", "rad/s²"), ("_rad_s", "rad/s"), ("_per_s", "1/s"), ("_m_s", "m/s"), ("_rpm", "rpm"),
          ("_Nm", "N·m"), ("_Ns", "N·s"), ("_mm", "mm"), ("_um", "µm"), ("_Hz", "Hz"),
-         ("_hz", "Hz"), ("_deg", "°"), ("_N", "N"), ("_s", "s"), ("_m", "m"))
+         ("_hz", "Hz"), ("_deg", "°"), ("_dB", "dB"), ("_N", "N"), ("_W", "W"), ("_s", "s"), ("_m", "m"))
 #: Dimensionless metrics: labelled with [–].
 DIMENSIONLESS = ("contact_fraction",)
 

@@ -469,6 +469,9 @@ def _figure_rows(figures: list, out_dir: Path, roles: dict) -> list[str]:
             what = f"rattle index heat map, unloaded gear × {axis_label(roles['x'])}"
         elif path.stem == "spectra":
             what = "amplitude spectra of the [report] spectra channels, one line per point"
+        elif path.stem.startswith("housing_sum_level_vs_"):
+            what = "the housing's surface velocity sum level [dB re 1 nm/s] against the speed axis, one line per " \
+                   "excitation level, a panel per value of the other axes"
         elif path.stem == "life_vs_bore_ratio":
             what = "fatigue life of the section and shaft mass against d/D, at fixed D and at fixed d"
         else:
@@ -524,7 +527,8 @@ def write_report(df: pd.DataFrame, meta: dict, out_dir: str | Path, figures: lis
     -------
     The path of report.md: title, description, set-up table, findings
     (:func:`findings`), the paper's conclusions against the numbers
-    (:func:`paper_comparison`), figures, per-gear means per engaged gear
+    (:func:`paper_comparison`), with a housing surface the "Housing noise" section
+    (:func:`flexgear.study.housing_report.report_rows`), figures, per-gear means per engaged gear
     (:func:`gear_means`), failed points.
     """
     from flexgear.bench.compare import RATTLE_DEFINITIONS
@@ -553,6 +557,8 @@ def write_report(df: pd.DataFrame, meta: dict, out_dir: str | Path, figures: lis
                   f"strength (below the knee: {fatigue['below_knee']}), survival {fatigue['survival']:g}, Miner's "
                   "rule; the run repeated without end (flexgear.analysis.section_fatigue).", ""]
         lines += report_rows(df) + [""]
+    from flexgear.study.housing_report import report_rows as housing_rows
+    lines += housing_rows(df, meta, figures, out_dir)
     if roles["x"] is not None:
         lines += ["## Findings", ""] + [f"- {f}" for f in findings(df, roles)]
         lines += ["", "## Against the paper", "",
