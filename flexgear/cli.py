@@ -286,7 +286,7 @@ def _housing_modes(case, count: int, folder):
         return None
     from flexgear.analysis.housing_modes import housing_modes, write_housing_mode_shapes
     log.info("housing modes (%s)", case.housing.kind)
-    if folder is not None and case.housing.kind == "box":
+    if folder is not None and case.housing.kind in ("box", "mesh_file"):
         return write_housing_mode_shapes(case, folder, n=count)
     return housing_modes(case, n=count)
 

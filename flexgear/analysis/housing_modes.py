@@ -42,6 +42,8 @@ from pathlib import Path
 import numpy as np
 import scipy.linalg
 
+from flexgear.model.housing import FE_KINDS
+
 __all__ = ["NEAR_ZERO_RTOL", "RIGID_BODY_MODES", "HousingModes", "housing_modes", "reduced_housing_modes",
            "write_housing_mode_shapes", "FREE_VTU", "MOUNTED_VTU"]
 
@@ -125,7 +127,7 @@ def _check_n(n) -> int:
 def _result(case, reduced, n: int) -> HousingModes:
     h = case.housing
     cutoff = band = None
-    if h.kind == "box":
+    if h.kind in FE_KINDS:
         from flexgear.housing.reduction import cutoff_for_band
         cutoff, band = cutoff_for_band(h.band), float(h.band)
     free, n_rigid, mounted = reduced_housing_modes(reduced, n, cutoff)
@@ -144,7 +146,7 @@ def housing_modes(case, n: int = 20, cache_dir: str | os.PathLike | None = _DEFA
     """The free and mounted modes of the case's ``[housing]`` (module docstring), at
     most ``n`` of each. Kind "rigid": the rigid body on its mounts
     (:func:`~flexgear.builders.parts.housing_support.housing_from_case`); kind
-    "box": the Craig-Bampton box (:func:`~flexgear.housing.from_case.box_housing_from_case`,
+    "box" / "mesh_file": the Craig-Bampton FE housing (:func:`~flexgear.housing.from_case.box_housing_from_case`,
     cached in ``cache_dir``, default its own; None: no cache)."""
     n = _check_n(n)
     h = case.housing
@@ -153,7 +155,7 @@ def housing_modes(case, n: int = 20, cache_dir: str | os.PathLike | None = _DEFA
     if h.kind == "rigid":
         from flexgear.builders.parts.housing_support import housing_from_case
         reduced = housing_from_case(case)
-    elif h.kind == "box":
+    elif h.kind in FE_KINDS:
         from flexgear.housing.from_case import box_housing_from_case
         reduced = box_housing_from_case(case, **_cache(cache_dir))
     else:
@@ -176,8 +178,8 @@ def write_housing_mode_shapes(case, folder: str | os.PathLike, n: int = 20,
     from flexgear.housing.from_case import box_housing_with_shapes
     from flexgear.housing.reduction import expanded_modes, mode_fields, write_modes_vtu
     n = _check_n(n)
-    if case.housing is None or case.housing.kind != "box":
-        raise ValueError("housing mode shapes need a [housing] of kind \"box\" (a finite-element mesh)")
+    if case.housing is None or case.housing.kind not in FE_KINDS:
+        raise ValueError("housing mode shapes need a finite-element [housing] (kind \"box\" or \"mesh_file\")")
     mesh, reduced, shapes = box_housing_with_shapes(case, **_cache(cache_dir))
     modes = _result(case, reduced, n)
     M, K = np.asarray(reduced.mass, float), np.asarray(reduced.stiffness, float)

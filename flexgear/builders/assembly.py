@@ -32,7 +32,7 @@ from flexgear.builders.parts.nodes import RIGID_BODY, NodeKind
 from flexgear.builders.parts.bearing_clearance import CLEARANCE
 from flexgear.builders.parts.supports import GROUND, BearingConnection, Support
 from flexgear.builders.parts.housing_support import HousingSupport, housing_from_case
-from flexgear.model.housing import SUPPORT_NAME
+from flexgear.model.housing import FE_KINDS, SUPPORT_NAME
 from flexgear.builders.parts.gear_mesh import ContactLaw, add_gear_mesh, add_linear_twin
 from flexgear.builders.parts.structure import coupling_matrix, gyroscopic_matrix, rigid_body_mass_matrix
 from flexgear.errors import CaseError
@@ -112,7 +112,7 @@ def case_supports(case: Case, kind: NodeKind) -> dict[str, Support]:
         return {}
     if kind.size < RIGID_BODY.size:
         return {SUPPORT_NAME: GROUND}
-    if case.housing.kind == "box":
+    if case.housing.kind in FE_KINDS:
         from flexgear.housing.from_case import box_housing_from_case
         return {SUPPORT_NAME: HousingSupport(box_housing_from_case(case))}
     return {SUPPORT_NAME: HousingSupport(housing_from_case(case))}

@@ -1,12 +1,13 @@
-"""The Craig-Bampton box housing of a case (``[housing] kind = "box"``) as a
-:class:`~flexgear.builders.parts.housing_support.ReducedHousing`.
+"""The Craig-Bampton housing of a case (``[housing] kind = "box"`` or
+``"mesh_file"``) as a :class:`~flexgear.builders.parts.housing_support.ReducedHousing`.
 
     reduced = box_housing_from_case(case)      # via housing_from_case(case)
     mesh, reduced, shapes = box_housing_with_shapes(case)   # + the nodal shapes (reduces again)
 
 The case's :class:`~flexgear.housing.geometry.BoxHousing` (built and checked by the
 loader, flexgear/model/housing_box.py) → :func:`~flexgear.housing.mesh.mesh_housing`
-(Tet10, cached in ``cache_dir``) → :func:`~flexgear.housing.reduction.reduce_housing`
+(Tet10, cached in ``cache_dir``), or the case's mesh file →
+:func:`~flexgear.housing.imported.read_housing` (seats at the bearings' points) → :func:`~flexgear.housing.reduction.reduce_housing`
 with the cutoff :func:`~flexgear.housing.reduction.cutoff_for_band` of the case's
 band and the nodal shapes → :func:`~flexgear.housing.superelement.fe_housing` with
 the mounts' 6 × 6 springs and dampers. ``reduce_housing`` does not cache a basis
@@ -26,7 +27,7 @@ import numpy as np
 from flexgear.builders.parts.housing_support import ReducedHousing
 from flexgear.fe.craig_bampton import load_arrays, make_key, save_arrays
 from flexgear.fe.shaft_mesh import DEFAULT_CACHE_DIR
-from flexgear.model.housing import mount_matrices
+from flexgear.model.housing import FE_KINDS, mount_matrices
 from flexgear.model.housing_box import MAX_DOFS
 
 __all__ = ["box_housing_from_case", "box_housing_with_shapes", "reduced_cache_path"]
@@ -35,7 +36,7 @@ _FORMAT = "flexgear-box-housing-reduced-1"
 
 
 def _key(mesh, housing, cutoff: float, mounts: dict, max_modes: int) -> str:
-    m = housing.box.material
+    m = housing_material(housing)
     return make_key(_FORMAT, mesh.content_hash, m.youngs_modulus, m.poisson_ratio, m.density, cutoff, max_modes,
                     {k: np.stack(v) for k, v in sorted(mounts.items())}, housing.damping_beta, "outer")
 
@@ -64,14 +65,35 @@ def reduced_cache_path(cache_dir: str | os.PathLike, key: str) -> Path:
     return Path(cache_dir) / f"housing_reduced_{key[:24]}.npz"
 
 
-def _prepared(case, cache_dir):
-    """(mesh, cutoff [Hz], mounts, cache key, cache path or None) of the case's box housing."""
+def housing_material(housing):
+    """The :class:`~flexgear.model.gearbox.Material` of a finite-element housing."""
+    return housing.box.material if housing.kind == "box" else housing.mesh_file.material
+
+
+def _mesh(case, cache_dir):
+    """The case's housing mesh: the box meshed by gmsh (cached), or the mesh file
+    read with its seats (at the bearings' points), mounts and radiating surface."""
+    from flexgear.housing.imported import WHOLE_BOUNDARY, read_housing
     from flexgear.housing.mesh import mesh_housing
+    h = case.housing
+    if h.kind == "box":
+        return mesh_housing(h.box, h.mesh_size, cache_dir=cache_dir, max_dofs=MAX_DOFS)
+    f, gb = h.mesh_file, case.gearbox
+    by_name = {b.name: b for b in gb.bearings}
+    centres = {b: (*gb.shaft(by_name[b].shaft).position, by_name[b].z_position) for b, _ in f.seats}
+    centres.update({m.name: m.position for m in h.mounts})
+    return read_housing(f.path, dict(f.seats), dict(f.mounts), scale=f.scale, centres=centres,
+                        surface=WHOLE_BOUNDARY if f.surface is None else f.surface)
+
+
+def _prepared(case, cache_dir):
+    """(mesh, cutoff [Hz], mounts, cache key, cache path or None) of the case's
+    finite-element housing."""
     from flexgear.housing.reduction import DEFAULT_MAX_MODES, cutoff_for_band
     h = case.housing
-    if h is None or h.kind != "box" or h.box is None:
-        raise ValueError(f"housing.kind {getattr(h, 'kind', None)!r}: not a box housing")
-    mesh = mesh_housing(h.box, h.mesh_size, cache_dir=cache_dir, max_dofs=MAX_DOFS)
+    if h is None or h.kind not in FE_KINDS:
+        raise ValueError(f"housing.kind {getattr(h, 'kind', None)!r}: not a finite-element housing")
+    mesh = _mesh(case, cache_dir)
     cutoff = cutoff_for_band(h.band)
     mounts = {m.name: mount_matrices(m) for m in h.mounts}
     key = _key(mesh, h, cutoff, mounts, DEFAULT_MAX_MODES)
@@ -84,7 +106,7 @@ def _reduced(case, mesh, cutoff: float, mounts: dict, key: str, path):
     from flexgear.housing.reduction import DEFAULT_MAX_MODES, reduce_housing
     from flexgear.housing.superelement import fe_housing
     h = case.housing
-    basis, shapes = reduce_housing(mesh, h.box.material, cutoff_hz=cutoff, max_modes=DEFAULT_MAX_MODES,
+    basis, shapes = reduce_housing(mesh, housing_material(h), cutoff_hz=cutoff, max_modes=DEFAULT_MAX_MODES,
                                    return_shapes=True)
     reduced = fe_housing(mesh, basis, shapes, mounts=mounts, damping_beta=h.damping_beta)
     if path is not None:

@@ -49,9 +49,13 @@ import numpy as np
 
 from flexgear.fe.shaft_mesh import TET10_EDGES, FeMesh
 from flexgear.fe.shaft_mesh import _check_tet10_ordering
-from flexgear.housing.housing_mesh import MOUNT, SEAT, HousingMesh
+from flexgear.housing.housing_mesh import MOUNT, SEAT, SURFACE, HousingMesh
 
-__all__ = ["Ball", "Box", "Cylinder", "read_housing", "tet10_from_cells"]
+__all__ = ["Ball", "Box", "Cylinder", "WHOLE_BOUNDARY", "read_housing", "tet10_from_cells"]
+
+#: ``read_housing(surface=WHOLE_BOUNDARY)``: the radiating surface is every boundary
+#: node that is not a seat's or a mount's (a closed housing's inner faces included).
+WHOLE_BOUNDARY = "<the whole boundary but the interfaces>"
 
 _VOLUME_CELLS = ("tetra", "tetra10", "hexahedron", "hexahedron20", "hexahedron27", "wedge", "wedge15",
                  "wedge18", "pyramid", "pyramid13", "pyramid14", "tetra4", "tetra14", "tetra20")
@@ -251,7 +255,7 @@ def _check_spec(spec, label: str):
 
 def read_housing(path: str | os.PathLike, seats: Mapping[str, object], mounts: Mapping[str, object] | None = None,
                  *, scale: float = 1.0, centres: Mapping[str, object] | None = None, promote_linear: bool = False,
-                 file_format: str | None = None) -> HousingMesh:
+                 file_format: str | None = None, surface: object = None) -> HousingMesh:
     """Read a housing mesh and its seats' and mounts' node sets (module docstring).
 
     Parameters
@@ -263,6 +267,9 @@ def read_housing(path: str | os.PathLike, seats: Mapping[str, object], mounts: M
     centres : interface name -> master point [m] (default: see module docstring)
     promote_linear : accept linear tetrahedra as straight-sided Tet10
     file_format : meshio format name when the suffix does not tell
+    surface : the radiating outer surface (node set ``surface:outer``, for the ERP and
+        surface-velocity outputs): a set name or selector like the interfaces',
+        :data:`WHOLE_BOUNDARY`, or None (no surface)
 
     Returns
     -------
@@ -280,6 +287,8 @@ def read_housing(path: str | os.PathLike, seats: Mapping[str, object], mounts: M
     centres = dict(centres or {})
     sets, points = {}, {}
     wanted = [(SEAT, n, s) for n, s in seats.items()] + [(MOUNT, n, s) for n, s in (mounts or {}).items()]
+    if surface is not None and surface != WHOLE_BOUNDARY:
+        wanted.append((SURFACE, "outer", surface))
     seen = set()
     for kind, name, spec in wanted:
         label = f"{kind} {name!r}"
@@ -298,17 +307,26 @@ def read_housing(path: str | os.PathLike, seats: Mapping[str, object], mounts: M
         if idx.size == 0:
             raise ValueError(f"{source}: {label} selects no boundary nodes")
         sets[(kind, name)] = idx
+        if kind == SURFACE:
+            continue
         if name in centres:
             points[(kind, name)] = np.asarray(centres[name], dtype=float).reshape(3)
         elif not isinstance(spec, str):
             points[(kind, name)] = np.asarray(spec.centre, dtype=float).reshape(3)
+    if surface == WHOLE_BOUNDARY:
+        faces, boundary = fe.faces
+        taken = np.concatenate([v for v in sets.values()]) if sets else np.zeros(0, dtype=int)
+        sets[(SURFACE, "outer")] = np.setdiff1d(np.unique(faces[boundary]), taken)
+        wanted.append((SURFACE, "outer", surface))
     digest = hashlib.sha256(path.read_bytes())
     digest.update(repr((sorted((k, n, repr(s)) for k, n, s in wanted), float(scale), bool(promote_linear),
                         sorted((k, tuple(np.asarray(v, float).ravel())) for k, v in centres.items()))).encode())
     provisional = HousingMesh.from_sets(nodes, elements, sets, {k: points.get(k, np.zeros(3)) for k in sets},
                                         digest.hexdigest())
     for (kind, name) in sets:  # default master point: the faces' area centroid
-        if (kind, name) not in points:
+        if kind == SURFACE:
+            points[(kind, name)] = np.zeros(3)  # a surface has no master
+        elif (kind, name) not in points:
             faces = provisional.interface_nodes(name, kind)
             points[(kind, name)] = faces.weights @ nodes[faces.nodes] / faces.weights.sum()
     return HousingMesh.from_sets(nodes, elements, sets, points, digest.hexdigest())

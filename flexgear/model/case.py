@@ -50,7 +50,7 @@ from flexgear.model.gearbox import (
 from flexgear.model.housing_box import DEFAULT_BAND_HZ, DEFAULT_BORE_RATIO, FootSpec, box_geometry, check_mesh_size
 from flexgear.model.housing import (
     HOUSING_KINDS,
-    RESERVED_KINDS,
+    MeshFileHousing,
     Housing,
     HousingMount,
     free_directions,
@@ -225,6 +225,7 @@ PLAUSIBLE: dict[tuple[str, str], tuple[float, float]] = {
     ("housing", "damping_beta_s"): (0.0, 1e-2),
     ("housing", "boss_bore_ratio"): (1.05, 5.0),
     ("housing", "boss_wall_mm"): (0.5, 500.0),
+    ("housing", "mesh_unit_mm"): (1e-3, 1e4),
     ("housing_mount", "position_mm"): (-1e4, 1e4),
     ("housing_mount", "pad_mm"): (0.1, 1e4),
     ("housing_mount", "height_mm"): (0.01, 1e3),
@@ -249,10 +250,17 @@ MAX_STEPS = 1e9                   # end_time / step_size
 MAX_SAMPLES = 5e6                 # end_time / output_period (memory of the result)
 
 
-#: The [housing] keys of one kind only (the loader refuses them with the other kind).
-_HOUSING_ONLY = {"rigid": ("mass_kg", "inertia_kg_m2"),
-                 "box": ("material", "size_mm", "wall_thickness_mm", "mesh_size_mm", "band_hz", "damping_beta_s",
-                         "boss_bore_ratio", "boss_wall_mm")}
+#: The [housing] keys that only some kinds take (the loader refuses them with the others).
+_HOUSING_KEY_KINDS = {
+    "mass_kg": ("rigid",), "inertia_kg_m2": ("rigid",),
+    "material": ("box", "mesh_file"), "band_hz": ("box", "mesh_file"), "damping_beta_s": ("box", "mesh_file"),
+    "size_mm": ("box",), "wall_thickness_mm": ("box",), "mesh_size_mm": ("box",), "boss_bore_ratio": ("box",),
+    "boss_wall_mm": ("box",),
+    "mesh_file": ("mesh_file",), "mesh_unit_mm": ("mesh_file",), "seats": ("mesh_file",),
+    "surface_set": ("mesh_file",),
+}
+#: The [[housing.mount]] keys that only some kinds take.
+_MOUNT_KEY_KINDS = {"wall": ("box",), "pad_mm": ("box",), "height_mm": ("box",), "set": ("mesh_file",)}
 
 
 def plausible_text(kind: str, key: str) -> str:
@@ -294,10 +302,11 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "drag": ("gear", "constant_Nm", "smoothing_speed_rad_s", "viscous_Nm_s_per_rad", "reference"),
     "shift": ("time_s", "engaged"),
     "housing": ("kind", "bearings", "mass_kg", "inertia_kg_m2", "centre_mm", "mount", "material", "size_mm",
-                "wall_thickness_mm", "mesh_size_mm", "band_hz", "damping_beta_s", "boss_bore_ratio", "boss_wall_mm"),
+                "wall_thickness_mm", "mesh_size_mm", "band_hz", "damping_beta_s", "boss_bore_ratio", "boss_wall_mm",
+                "mesh_file", "mesh_unit_mm", "seats", "surface_set"),
     "housing_mount": ("name", "position_mm", "stiffness_N_per_m", "damping_N_s_per_m",
                       "rotational_stiffness_Nm_per_rad", "rotational_damping_Nm_s_per_rad", "wall", "pad_mm",
-                      "height_mm"),
+                      "height_mm", "set"),
     "solver": ("end_time_s", "step_size_s", "output_period_s", "integrator", "spectral_radius",
                "newton_tolerance", "mesh_size_mm", "fixed_interface_modes", "fixed_interface_cutoff_hz",
                "modal_formulation", "max_segment_length_mm", "shear_coefficient"),
@@ -1237,18 +1246,12 @@ class _Loader:
 
     # -------------------------------------------------------------- [housing]
     def _read_housing(self, t: _Table, gearbox: Gearbox) -> Housing:
-        kind = t.string("kind", what='the kind of housing: "rigid" or "box"')
-        if kind in RESERVED_KINDS:
-            t.fail("kind", f'kind = "{kind}" (a housing from a mesh file) is not available yet; '
-                           'use kind = "rigid" (a rigid housing on elastic mounts), kind = "box" (a '
-                           'finite-element box housing) or leave out [housing]')
-        if kind not in HOUSING_KINDS:
-            opts = " | ".join(f'"{c}"' for c in HOUSING_KINDS + RESERVED_KINDS)
-            t.fail("kind", f"must be one of {opts}, got {kind!r}")
-        for key in _HOUSING_ONLY["box" if kind == "rigid" else "rigid"]:
-            if t.has(key):
+        kind = t.string("kind", choices=HOUSING_KINDS,
+                        what='the kind of housing: "rigid", "box" or "mesh_file"')
+        for key, kinds in _HOUSING_KEY_KINDS.items():
+            if t.has(key) and kind not in kinds:
                 t.fail(key, f'not a key of kind = "{kind}" (it belongs to kind = '
-                            f'"{"box" if kind == "rigid" else "rigid"}")')
+                            + " / ".join(f'"{k}"' for k in kinds) + ")")
         names = [b.name for b in gearbox.bearings]
         listed = t.strings("bearings", names, what="names of the bearings on the housing")
         if not listed:
@@ -1261,7 +1264,7 @@ class _Loader:
                                                         f"(known: {', '.join(map(repr, names)) or 'none defined'})")
             if listed.index(name) != j:
                 self.fail(f"{t.field('bearings')}[{j}]", f"bearing {name!r} is listed twice")
-        mounts, feet, paths = self._read_mounts(t, names, kind)
+        mounts, feet, paths, sets = self._read_mounts(t, names, kind)
         if kind == "rigid":
             housing = Housing(
                 kind=kind, mass=t.number("mass_kg", check=_gt(0), what="mass of the housing [kg]"),
@@ -1269,8 +1272,10 @@ class _Loader:
                                      "[Ixx, Iyy, Izz] about the centre of mass [kg·m²]"),
                 centre=self._triple(t, "centre_mm", _MISSING, None, "[x, y, z] of the centre of mass [mm]"),
                 mounts=tuple(mounts), bearings=tuple(listed))
-        else:
+        elif kind == "box":
             housing = self._read_box(t, gearbox, tuple(listed), tuple(mounts), feet, paths)
+        else:
+            housing = self._read_mesh_file(t, gearbox, tuple(listed), tuple(mounts), sets)
         free = free_directions(housing)
         if free:
             t.fail("mount", f"the mounts leave the housing free to move ({', '.join(free)}): their "
@@ -1286,6 +1291,7 @@ class _Loader:
         mounts: list[HousingMount] = []
         feet: list[FootSpec] = []
         paths: list[str] = []
+        sets: list[str | None] = []
         for i, raw in enumerate(raws):
             if not isinstance(raw, dict):
                 self.fail(f"{t.field('mount')}[{i}]", f"expected a table ([[housing.mount]]), got {_type_name(raw)}")
@@ -1303,10 +1309,17 @@ class _Loader:
             if mounts[-1].name in names:
                 mt.fail("name", f"mount name {mounts[-1].name!r} is also a bearing's; the housing's seats "
                                 "and mounts share one name space (channels housing/mount/<name>)")
-            if kind == "rigid":
-                for key in ("wall", "pad_mm", "height_mm"):
-                    if mt.has(key):
-                        mt.fail(key, 'a foot on a wall is for kind = "box"; a rigid housing\'s mount is a point')
+            for key, kinds in _MOUNT_KEY_KINDS.items():
+                if mt.has(key) and kind not in kinds:
+                    mt.fail(key, {"rigid": 'a foot on a wall is for kind = "box"; a rigid housing\'s mount is a '
+                                           'point',
+                                  "box": 'a node set of the mesh file is for kind = "mesh_file"; a box\'s mount '
+                                         'is a foot on a wall',
+                                  "mesh_file": 'a foot on a wall is for kind = "box"; a mesh file\'s mount is '
+                                               'its node set'}[kind])
+            if kind != "box":
+                sets.append(mt.string("set", mounts[-1].name, what="the mesh file's node set of the mount")
+                            if kind == "mesh_file" else None)
                 continue
             wall = mt.string("wall", choices=("x-", "x+", "y-", "y+", "z-", "z+"))
             pad = mt.array("pad_mm", [50.0, 50.0], what="[a, b] of the foot's pad [mm]")
@@ -1320,7 +1333,7 @@ class _Loader:
             feet.append(FootSpec(wall, (pad[0] * 1e-3, pad[1] * 1e-3),
                                  mt.number("height_mm", None, check=_gt(0), what="height of the foot [mm]")))
         self._unique(t.field("mount"), mounts)
-        return mounts, feet, paths
+        return mounts, feet, paths, sets
 
     def _read_box(self, t: _Table, gearbox: Gearbox, listed: tuple, mounts: tuple, feet: list,
                   paths: list) -> Housing:
@@ -1357,6 +1370,47 @@ class _Loader:
             fail(err)
         return Housing(kind="box", mass=None, inertia=None, centre=centre, mounts=mounts, bearings=listed, box=box,
                        mesh_size=mesh_size, band=band, damping_beta=beta)
+
+    def _read_mesh_file(self, t: _Table, gearbox: Gearbox, listed: tuple, mounts: tuple, sets: list) -> Housing:
+        """kind = "mesh_file": the file, its unit, the seats' and mounts' node sets; the
+        file is read here (flexgear/housing/imported.py) so that a missing file or node
+        set fails before any simulation."""
+        from flexgear.housing.imported import WHOLE_BOUNDARY, read_housing
+        material = self._ref(t, "material", {m.name: m for m in gearbox.materials}, "material")
+        name = t.string("mesh_file", what="the housing's mesh file (Tet10; a path relative to the case file)")
+        path = Path(name)
+        if not path.is_absolute():
+            src = Path(self.source)
+            path = (src.parent if src.is_file() else Path.cwd()) / path
+        unit = t.number("mesh_unit_mm", 1e-3, check=_gt(0), what="the mesh file's length unit [mm]")  # -> m
+        given = t.data.get("seats", {})
+        if not isinstance(given, dict):
+            t.fail("seats", f"expected a table {{ bearing = \"node set\", ... }}, got {_type_name(given)}")
+        for key, value in given.items():
+            if key not in listed:
+                self.fail(f"{t.field('seats')}.{key}", f"{key!r} is not a bearing on the housing (those are: "
+                                                      f"{', '.join(map(repr, listed))})")
+            if not isinstance(value, str):
+                self.fail(f"{t.field('seats')}.{key}", f"expected the name of a node set, got {_type_name(value)}")
+        seats = [(b, given.get(b, b)) for b in listed]
+        surface = t.string("surface_set", None, what="the mesh file's node set of the radiating outer surface")
+        spec = MeshFileHousing(path=str(path.resolve()), scale=unit, material=material, seats=tuple(seats),
+                               mounts=tuple((m.name, s) for m, s in zip(mounts, sets)), surface=surface)
+        by_name = {b.name: b for b in gearbox.bearings}
+        centres = {b: (*gearbox.shaft(by_name[b].shaft).position, by_name[b].z_position) for b in listed}
+        centres.update({m.name: m.position for m in mounts})
+        if not path.is_file():
+            t.fail("mesh_file", f"cannot use {name!r} as the housing mesh: no such file ({path})")
+        try:
+            read_housing(path, dict(spec.seats), dict(spec.mounts), scale=spec.scale, centres=centres,
+                         surface=WHOLE_BOUNDARY if surface is None else surface)
+        except Exception as exc:  # noqa: BLE001 — meshio's readers raise their own types; any is a bad file here
+            t.fail("mesh_file", f"cannot use {name!r} as the housing mesh: {exc}")
+        mean = tuple(sum(m.position[k] for m in mounts) / len(mounts) for k in range(3))
+        centre = self._triple(t, "centre_mm", mean, None, "[x, y, z] of a reference point [mm]")
+        return Housing(kind="mesh_file", mass=None, inertia=None, centre=centre, mounts=mounts, bearings=listed,
+                       band=t.number("band_hz", DEFAULT_BAND_HZ, check=_gt(0), what="frequency band [Hz]"),
+                       damping_beta=t.number("damping_beta_s", None, check=_ge(0)), mesh_file=spec)
 
     def _triple(self, t: _Table, key: str, default: Any, check: Check | None, what: str):
         """Three numbers [a, b, c] in SI (the key's unit), each finite, checked and plausible."""

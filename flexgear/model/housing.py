@@ -8,8 +8,14 @@ instead, and the housing sits on its mounts, spring-dampers to ground
 * ``"rigid"``: one rigid body (mass, principal inertias about its centre of mass
   along x, y, z) on elastic mounts — an elastically mounted housing whose own
   deformation is left out.
-* ``"box"``, ``"mesh_file"``: a flexible (finite-element) housing; reserved, the
-  loader refuses them for now.
+* ``"box"``: a parametric finite-element box with generated bosses and feet
+  (flexgear/model/housing_box.py, flexgear/housing/).
+* ``"mesh_file"``: a finite-element housing from a mesh file (any Tet10 mesh meshio
+  reads, flexgear/housing/imported.py) with a named node set per bearing seat and
+  per mount.
+
+Both finite-element kinds are Craig-Bampton reduced and cached
+(flexgear/housing/from_case.py).
 """
 from __future__ import annotations
 
@@ -21,9 +27,9 @@ import numpy as np
 if TYPE_CHECKING:
     from flexgear.housing.geometry import BoxHousing
 
-HOUSING_KINDS = ("rigid", "box")
-#: kinds the case format reserves for the finite-element housing (refused for now)
-RESERVED_KINDS = ("mesh_file",)
+HOUSING_KINDS = ("rigid", "box", "mesh_file")
+#: the kinds that are a finite-element housing
+FE_KINDS = ("box", "mesh_file")
 #: the support name of the bearings on the housing (``Bearing.support``)
 SUPPORT_NAME = "housing"
 
@@ -49,6 +55,10 @@ class Housing:
     ``centre`` [m], the centre of mass, axes along x, y, z; kind "rigid", else None);
     mounts; bearings: the names of the bearings on the housing.
 
+    Kind "mesh_file": ``mesh_file`` (:class:`MeshFileHousing`); ``centre`` is a
+    reference point only (the mounts' mean position by default); ``band``,
+    ``damping_beta`` as for the box.
+
     Kind "box": ``centre`` is the box's centre; ``box`` its geometry and material;
     ``mesh_size`` the element size [m] (None: 1.5 × the wall thickness);
     ``band`` the frequency band of interest [Hz] (the reduction keeps the
@@ -65,6 +75,26 @@ class Housing:
     mesh_size: float | None = None
     band: float | None = None
     damping_beta: float | None = None
+    mesh_file: "MeshFileHousing | None" = None
+
+
+@dataclass(frozen=True)
+class MeshFileHousing:
+    """Kind "mesh_file": where the mesh is and how to read it.
+
+    path : the mesh file (absolute); scale : its length unit in m (1e-3 for mm);
+    material : the housing's :class:`~flexgear.model.gearbox.Material`;
+    seats : (bearing, node-set name) per bearing on the housing; mounts : (mount,
+    node-set name) per mount; surface : the node set of the radiating outer surface,
+    or None for the whole boundary but the seats and mounts (a closed housing's
+    inner faces then count as radiating too: name the outer set when the file has it)."""
+
+    path: str
+    scale: float
+    material: object
+    seats: tuple[tuple[str, str], ...]
+    mounts: tuple[tuple[str, str], ...]
+    surface: str | None = None
 
 
 def on_housing(case, housing: Housing):

@@ -238,7 +238,7 @@ def test_the_case_puts_the_bearings_on_the_housing():
     (_text(k="[1e7, -1.0, 1e7]"), "housing.mount[0] (front_left).stiffness_N_per_m[1]", "≥ 0"),
     (_text(k="[1e7, nan, 1e7]"), "housing.mount[0] (front_left).stiffness_N_per_m[1]", "finite"),
     (_text(mounts=False), "housing.mount", "floats free"),
-    (_text(extra='kind = "mesh_file"').replace('kind = "rigid"\n', "", 1), "housing.kind", "not available yet"),
+    (_text(extra='kind = "mesh_file"').replace('kind = "rigid"\n', "", 1), "housing.mass_kg", 'not a key of kind = "mesh_file"'),
 ])
 def test_case_errors_name_the_field(text, field, reason):
     with pytest.raises(CaseError) as info:
