@@ -172,7 +172,7 @@ def test_radiated_power_of_a_translating_box():
     red = rigid_housing(MASS, INERTIA, c, {}, {"m": mount.position}, mounts={"m": mount_matrices(mount)},
                         surface=b, areas=np.array(areas))
     support = HousingSupport(red)
-    support.node = 7  # as if connected: the channels read this node's recorded states
+    support.bind([7])  # as if connected: the channels read this node's recorded states
     ch = support.channels()
     a_x, a_y = 2 * size[1] * size[2], 2 * size[0] * size[2]
     for vx, vy in ((0.01, 0.0), (0.01, 0.004)):

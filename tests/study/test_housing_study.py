@@ -51,7 +51,7 @@ def _translating_box(settle_index: int = 100):
     red = rigid_housing(10.0, (0.1, 0.1, 0.1), centre, {}, {"m": (0.0, 0.0, -c / 2)}, mounts={"m": (k6, 0 * k6)},
                         surface=surface, areas=np.array([f[2] for f in faces]))
     support = HousingSupport(red)
-    support.node = 7  # as if connected to a system: the recorded states of node 7 are the housing's
+    support.bind([7])  # as if connected to a system: the recorded states of node 7 are the housing's
     t = DT * np.arange(N_END + 1)
     vx = V * np.sin(2 * np.pi * F * t) * np.where(np.arange(t.size) < settle_index, 10.0, 1.0)
     v = np.zeros((t.size, 6))
@@ -179,13 +179,13 @@ def test_a_box_point_equals_the_acoustics_of_its_run():
     assert out["status"] == "completed", out["error"]
     case = case_from_data(data)
     built = get_builder("equivalent").build(case)
-    node = built.handles.bearings["input_0"].nodes[0]        # the housing's reduced coordinates
+    coordinates = built.handles.bearings["input_0"].coordinates   # the housing's reduced coordinates
     reduced = box_housing_from_case(case)                     # the same box (the reduction's cache)
     G, area = reduced.radiation_matrix(), float(np.sum(reduced.areas))
     direct = {}
 
     def acoustics(states):  # the settled window, straight from flexgear.analysis.acoustics
-        p = reduced_surface_power(states.time, states.v[node], G, t0=BOX_SETTLE)
+        p = reduced_surface_power(states.time, coordinates(states.v), G, t0=BOX_SETTLE)
         direct["erp"] = band_levels(PowerSpectrum(p.freq, RHO_C_AIR * p.power, p.df, p.n, p.window), W_REF)
         direct["vel"] = band_levels(PowerSpectrum(p.freq, p.power / area, p.df, p.n, p.window), V_REF ** 2)
         return {}

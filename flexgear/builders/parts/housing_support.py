@@ -3,13 +3,14 @@
 The housing is any linear structure given by its reduced matrices over n
 coordinates q_h (:class:`ReducedHousing`): a Craig-Bampton reduction of a
 finite-element housing, or a rigid body (:func:`rigid_housing`, 6 coordinates). It
-enters Exudyn as ONE ``NodeGenericODE2`` (n coordinates) and ONE constant
-``ObjectGenericODE2`` with M, K + Σ_m S_mᵀ k_m S_m and D + Σ_m S_mᵀ c_m S_m (its
+enters Exudyn as ``NodeGenericODE2`` nodes (one per interface's coordinates and one
+for the rest, :func:`coordinate_groups`) and ONE constant ``ObjectGenericODE2`` over
+them with M, K + Σ_m S_mᵀ k_m S_m and D + Σ_m S_mᵀ c_m S_m (its
 mounts' springs and dampers to ground at the mount interfaces). Each bearing is the
 spring-damper k, c (6 × 6) on the relative motion of the shaft and the housing at
 the bearing point, g q = m q_s − S_seat q_h (m: the shaft discretization's bearing
 map, S_seat: the housing's interface map of the seat named after the bearing): one
-constant ``ObjectGenericODE2`` over [shaft nodes, housing node] with gᵀ k g and
+constant ``ObjectGenericODE2`` over [shaft nodes, the seat's housing node] with gᵀ k g and
 gᵀ c g (builders/parts/supports.py :func:`add_linear_coupling`). No per-step Python.
 
 Outputs (besides ``bearing/<name>/x|y|z``, the force from the shaft on the housing):
@@ -195,14 +196,36 @@ def housing_from_case(case) -> ReducedHousing:
 
 @dataclass(frozen=True)
 class HousingConnection(BearingConnection):
-    """A bearing on the housing: its force, the housing node (the assembly records
-    it: ``nodes``), and ``linearised`` = (shaft nodes, m, k) for ``flexgear modes``,
-    which counts the bearing as its spring to ground (the housing's own modes are
+    """A bearing on the housing: its force, the housing's nodes (``nodes``; the
+    reduced coordinates from recorded states: ``coordinates``), and ``linearised``
+    = (shaft nodes, m, k) for ``flexgear modes``, which counts the bearing as its spring to ground (the housing's own modes are
     not in the system modes yet; ``flexgear modes`` lists them on their own,
     flexgear/analysis/housing_modes.py)."""
 
     nodes: tuple = ()
     linearised: tuple = ()
+    coordinates: object = None  # HousingSupport.coordinates: q_h (samples, n) from recorded per-node states
+
+
+def coordinate_groups(reduced: ReducedHousing) -> list[np.ndarray]:
+    """The housing's coordinates split into groups: the columns each seat's or
+    mount's interface map touches, when no two interfaces share one (a
+    Craig-Bampton housing: each master's six coordinates), then the rest (the
+    fixed-interface modes); else (a rigid housing: every map touches all six) one
+    group of all n."""
+    n = reduced.n
+    used = np.zeros(n, dtype=bool)
+    groups = []
+    for name in reduced.interfaces:
+        cols = np.flatnonzero(np.any(np.asarray(reduced.interfaces[name], float) != 0.0, axis=0))
+        if cols.size == 0:
+            continue
+        if np.any(used[cols]):
+            return [np.arange(n)]
+        used[cols] = True
+        groups.append(cols)
+    rest = np.flatnonzero(~used)
+    return groups + ([rest] if rest.size else [])
 
 
 class HousingSupport:
@@ -216,32 +239,60 @@ class HousingSupport:
     def __init__(self, reduced: ReducedHousing, name: str = SUPPORT_NAME):
         self.reduced, self.name = reduced, name
         self._mbs = None
-        self.node: int | None = None
+        self.node: int | None = None  # the first of ``nodes`` (None before the housing is in a system)
+        self.nodes: list[int] = []
 
-    def _housing_node(self, mbs) -> int:
+    def _housing_nodes(self, mbs) -> list[int]:
+        """The housing's nodes in ``mbs`` (added on the first call for a system):
+        one per group of :func:`coordinate_groups`, so that a bearing's coupling
+        object spans its seat's coordinates only, not all n (measured on the
+        six-speed case: benchmarks/README.md "Housing")."""
         if self._mbs is not mbs:
             from exudyn.itemInterface import NodeGenericODE2, ObjectGenericODE2
-            n = self.reduced.n
-            zeros = [0.0] * n
-            self.node = int(mbs.AddNode(NodeGenericODE2(name=f"{self.name}_coordinates", numberOfODE2Coordinates=n,
-                                                        referenceCoordinates=zeros, initialCoordinates=zeros,
-                                                        initialCoordinates_t=zeros)))
-            M, K, D = self.reduced.matrices()
-            mbs.AddObject(ObjectGenericODE2(name=self.name, nodeNumbers=[self.node], massMatrix=M,
+            nodes = []
+            for j, cols in enumerate(coordinate_groups(self.reduced)):
+                zeros = [0.0] * len(cols)
+                nodes.append(int(mbs.AddNode(NodeGenericODE2(
+                    name=f"{self.name}_coordinates_{j}", numberOfODE2Coordinates=len(cols),
+                    referenceCoordinates=zeros, initialCoordinates=zeros, initialCoordinates_t=zeros))))
+            self.bind(nodes)
+            p = self.order
+            M, K, D = (A[np.ix_(p, p)] for A in self.reduced.matrices())
+            mbs.AddObject(ObjectGenericODE2(name=self.name, nodeNumbers=self.nodes, massMatrix=M,
                                             stiffnessMatrix=K, dampingMatrix=D))
             self._mbs = mbs
-        return self.node
+        return self.nodes
+
+    def bind(self, nodes) -> None:
+        """Read the housing's coordinates from ``nodes`` (one per group of
+        :func:`coordinate_groups`, in order): what adding the housing to a system
+        does, and what computing its channels from recorded states needs."""
+        groups = coordinate_groups(self.reduced)
+        if len(nodes) != len(groups):
+            raise ValueError(f"the housing's coordinates are in {len(groups)} nodes, got {len(nodes)}")
+        self.groups, self.order = groups, np.concatenate(groups)
+        self.nodes, self.node = [int(n) for n in nodes], int(nodes[0])
+
+    def coordinates(self, per_node: dict) -> np.ndarray:
+        """The recorded reduced coordinates (or velocities) q_h in the housing's own
+        order, (samples, n), from a result's per-node arrays (``r.q`` / ``r.v``)."""
+        stacked = np.hstack([np.asarray(per_node[n]).reshape(len(per_node[n]), -1) for n in self.nodes])
+        out = np.empty_like(stacked)
+        out[:, self.order] = stacked
+        return out
 
     def connect(self, mbs, bearing, k, c, shaft_nodes, point_map) -> HousingConnection:
-        node = self._housing_node(mbs)
+        nodes = self._housing_nodes(mbs)
         seats = self.reduced.interfaces
         if bearing.name not in seats or bearing.name in self.reduced.mounts:
             raise ValueError(f"bearing {bearing.name}: the housing has no seat of that name "
                              f"(seats: {sorted(set(seats) - set(self.reduced.mounts))})")
-        g = np.hstack([np.asarray(point_map, float), -np.asarray(seats[bearing.name], float)])
-        force = add_linear_coupling(mbs, f"{bearing.name}_on_{self.name}", list(shaft_nodes) + [node], g, k, c)
-        return HousingConnection(bearing.name, force, nodes=(node,),
-                                 linearised=(tuple(shaft_nodes), np.asarray(point_map, float), np.asarray(k, float)))
+        s = np.asarray(seats[bearing.name], float)[:, self.order]
+        g = np.hstack([np.asarray(point_map, float), -s])
+        force = add_linear_coupling(mbs, f"{bearing.name}_on_{self.name}", list(shaft_nodes) + nodes, g, k, c)
+        return HousingConnection(bearing.name, force, nodes=tuple(nodes),
+                                 linearised=(tuple(shaft_nodes), np.asarray(point_map, float), np.asarray(k, float)),
+                                 coordinates=self.coordinates)
 
     def info(self) -> dict:
         """What the built model's ``info`` says of the housing."""
@@ -259,11 +310,11 @@ class HousingSupport:
         :func:`~flexgear.analysis.acoustics.reduced_surface_power`)."""
         if self.node is None or self.reduced.surface is None:
             return {}
-        node, G, area = self.node, self.reduced.radiation_matrix(), float(np.sum(self.reduced.areas))
+        G, area = self.reduced.radiation_matrix(), float(np.sum(self.reduced.areas))
 
         def bands(r) -> dict:
             from flexgear.analysis.acoustics import V_REF, W_REF, PowerSpectrum, band_levels, reduced_surface_power
-            p = reduced_surface_power(r.time, r.v[node], G)
+            p = reduced_surface_power(r.time, self.coordinates(r.v), G)
             erp = band_levels(PowerSpectrum(p.freq, RHO_C_AIR * p.power, p.df, p.n, p.window, "W"), W_REF)
             vel = band_levels(PowerSpectrum(p.freq, p.power / area, p.df, p.n, p.window, "m2/s2"), V_REF ** 2)
             finite = lambda a: [float(x) if np.isfinite(x) else None for x in a]  # noqa: E731 (−inf: an empty band)
@@ -280,20 +331,20 @@ class HousingSupport:
         channels; empty before the housing is in a system."""
         if self.node is None:
             return {}
-        node, red, ch = self.node, self.reduced, {}
+        red, ch, coords = self.reduced, {}, self.coordinates
         for name, (k, c) in red.mounts.items():
             s = np.asarray(red.interfaces[name], float)
             kp, dp = (np.asarray(k, float) @ s)[:3], (np.asarray(c, float) @ s)[:3]
             for a, key in enumerate("xyz"):
                 ch[f"{self.name}/mount/{name}/{key}"] = ChannelSpec(
-                    "N", lambda r, kp=kp[a], dp=dp[a]: r.q[node] @ kp + r.v[node] @ dp,
+                    "N", lambda r, kp=kp[a], dp=dp[a]: coords(r.q) @ kp + coords(r.v) @ dp,
                     "force of the mount on the ground (k_m S_m q_h + c_m S_m q̇_h)")
         G = red.radiation_matrix()
         if G is not None:
             area = float(np.sum(red.areas))
 
             def power(r):  # Σ A_i v_i² = q̇ᵀ G q̇ per sample, without the n_samples × n_surface velocities
-                v = r.v[node]
+                v = coords(r.v)
                 return np.einsum("ij,ij->i", v @ G, v)
             ch[f"{self.name}/surface_velocity_rms"] = ChannelSpec(
                 "m/s", lambda r: np.sqrt(np.maximum(power(r), 0.0) / area),

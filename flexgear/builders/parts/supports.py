@@ -72,9 +72,10 @@ def add_linear_coupling(mbs, name: str, nodes: list[int], g: np.ndarray, k: np.n
     k g q over the virtual displacement g δq); returns :func:`coupling_force`."""
     from exudyn.itemInterface import ObjectGenericODE2
     nodes, g = touched(mbs, nodes, np.asarray(g, float))
-    n = g.shape[1]
-    mbs.AddObject(ObjectGenericODE2(name=name, nodeNumbers=nodes, massMatrix=np.zeros((n, n)),
-                                    stiffnessMatrix=g.T @ k @ g, dampingMatrix=g.T @ c @ g))
+    # no massMatrix: Exudyn rebuilds the system mass matrix every Newton iteration, and a
+    # dense n × n zero block costs as much there as a real one (benchmarks/README.md "Housing")
+    mbs.AddObject(ObjectGenericODE2(name=name, nodeNumbers=nodes, stiffnessMatrix=g.T @ k @ g,
+                                    dampingMatrix=g.T @ c @ g))
     return coupling_force(nodes, g, k, c)
 
 
