@@ -71,7 +71,7 @@ def add_linear_coupling(mbs, name: str, nodes: list[int], g: np.ndarray, k: np.n
     stiffness gᵀ k g and damping gᵀ c g (the virtual work of the spring force
     k g q over the virtual displacement g δq); returns :func:`coupling_force`."""
     from exudyn.itemInterface import ObjectGenericODE2
-    nodes, g = touched(mbs, nodes, np.asarray(g, float))
+    nodes, g = touched(mbs, nodes, np.asarray(g, float), np.asarray(k, float), np.asarray(c, float))
     # no massMatrix: Exudyn rebuilds the system mass matrix every Newton iteration, and a
     # dense n × n zero block costs as much there as a real one (benchmarks/README.md "Housing")
     mbs.AddObject(ObjectGenericODE2(name=name, nodeNumbers=nodes, stiffnessMatrix=g.T @ k @ g,
@@ -86,12 +86,17 @@ def node_sizes(mbs, nodes) -> list[int]:
                                   configuration=exudyn.ConfigurationType.Reference)) for n in nodes]
 
 
-def touched(mbs, nodes, g: np.ndarray) -> tuple[list[int], np.ndarray]:
-    """``nodes`` and the columns of ``g`` without the nodes whose columns are all zero
-    (a bearing map touches one or two of a shaft's stations: a smaller object)."""
+def touched(mbs, nodes, g: np.ndarray, k: np.ndarray | None = None,
+            c: np.ndarray | None = None) -> tuple[list[int], np.ndarray]:
+    """``nodes`` and the columns of ``g`` without the nodes whose columns carry no
+    force (a bearing map touches one or two of a shaft's stations: a smaller object):
+    all zero in ``g``, or, with the spring-damper k, c, in k g and c g (a row of g the
+    spring does not load, e.g. a seat's rotation under a bearing without tilt
+    stiffness, does not tie its columns in)."""
     sizes = node_sizes(mbs, nodes)
     starts = np.cumsum([0] + sizes[:-1])
-    keep = [j for j, (s, n) in enumerate(zip(starts, sizes)) if np.any(g[:, s:s + n])]
+    act = g if k is None else np.vstack([k @ g, c @ g])
+    keep = [j for j, (s, n) in enumerate(zip(starts, sizes)) if np.any(act[:, s:s + n])]
     cols = np.concatenate([np.arange(starts[j], starts[j] + sizes[j]) for j in keep]) if keep else np.zeros(0, int)
     return [int(nodes[j]) for j in keep], g[:, cols]
 
