@@ -30,7 +30,7 @@ def main() -> None:
     from flexgear.model.case import load_case
     from flexgear.simulation.runner import run
     print(f"floor {floor_us_per_step():.3f} µs/step", flush=True)
-    print("| model | housing | DOF | build [s] | µs / step | × on ground |")
+    print("| model | housing | DOF (housing) | build [s] | µs / step | × on ground |")
     print("| --- | --- | --- | --- | --- | --- |")
     for model in args.models.split(","):
         ref = None
@@ -44,8 +44,9 @@ def main() -> None:
             us = (time.perf_counter() - t0) / r.info["steps"] * 1e6
             ref = ref or us
             where = "FE box" if case.housing is not None else "ground"
-            print(f"| {model} | {where} | {built.info['dof']} | {t_build:.1f} | {us:.1f} | {us / ref:.2f} |",
-                  flush=True)
+            extra = built.info.get("housing", {}).get("housing", {}).get("coordinates", 0)
+            print(f"| {model} | {where} | {built.info['dof']} (+{extra}) | {t_build:.1f} | {us:.1f} | "
+                  f"{us / ref:.2f} |", flush=True)
     print(f"floor again {floor_us_per_step():.3f} µs/step")
 
 
