@@ -269,3 +269,32 @@ def test_the_builders_put_the_case_housing_in_or_keep_ground():
     torsional = TorsionalBuilder().build(case)
     assert "housing" not in torsional.info and not any(k.startswith("housing/") for k in torsional.channels)
     assert "bearing/input_0/x" in torsional.channels
+
+
+def test_a_craig_bampton_housing_is_split_into_one_node_per_interface():
+    """coordinate_groups: a Craig-Bampton housing's coordinates are each master's six
+    (the columns its interface map selects) and then the modes, so that a bearing's
+    coupling spans its seat's node only; a rigid housing (every map over the same six
+    coordinates) stays one group. The coordinates() of recorded per-node states undo
+    the grouping exactly."""
+    from flexgear.builders.parts.housing_support import ReducedHousing, coordinate_groups
+    n = 6 * 3 + 4
+    rng = np.random.default_rng(0)
+    a = rng.normal(size=(n, n))
+    mass, stiffness = a @ a.T + n * np.eye(n), np.eye(n)
+    order = [2, 0, 1]  # the masters' blocks not in the interfaces' order
+    interfaces = {name: np.eye(6, n, 6 * j) for name, j in zip(("s1", "s2", "m"), order)}
+    red = ReducedHousing(mass=mass, stiffness=stiffness, interfaces=interfaces,
+                         points={k: np.zeros(3) for k in interfaces})
+    groups = coordinate_groups(red)
+    assert [list(g) for g in groups] == [list(range(12, 18)), list(range(0, 6)), list(range(6, 12)),
+                                         list(range(18, 22))]
+    support = HousingSupport(red)
+    support.bind([10, 11, 12, 13])
+    q = rng.normal(size=(3, n))
+    per_node = {10 + j: q[:, g] for j, g in enumerate(groups)}
+    np.testing.assert_array_equal(support.coordinates(per_node), q)
+    mount = HousingMount("m", (0.0, -0.1, 0.0), (1e6,) * 3, rotational_stiffness=(1e4,) * 3)
+    rigid = rigid_housing(MASS, INERTIA, np.zeros(3), {"s": (0.0, 0.0, 0.05)}, {"m": mount.position},
+                          mounts={"m": mount_matrices(mount)})
+    assert [list(g) for g in coordinate_groups(rigid)] == [list(range(6))]
