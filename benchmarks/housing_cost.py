@@ -44,7 +44,7 @@ def main() -> None:
             us = (time.perf_counter() - t0) / r.info["steps"] * 1e6
             ref = ref or us
             where = "FE box" if case.housing is not None else "ground"
-            extra = built.info.get("housing", {}).get("housing", {}).get("coordinates", 0)
+            extra = built.info.get("housing", {}).get("coordinates", 0)
             print(f"| {model} | {where} | {built.info['dof']} (+{extra}) | {t_build:.1f} | {us:.1f} | "
                   f"{us / ref:.2f} |", flush=True)
     print(f"floor again {floor_us_per_step():.3f} µs/step")
