@@ -96,7 +96,7 @@ def _prepared(case, cache_dir):
     mesh = _mesh(case, cache_dir)
     cutoff = cutoff_for_band(h.band)
     mounts = {m.name: mount_matrices(m) for m in h.mounts}
-    key = _key(mesh, h, cutoff, mounts, DEFAULT_MAX_MODES)
+    key = _key(mesh, h, cutoff, mounts, h.max_modes or DEFAULT_MAX_MODES)
     path = None if cache_dir is None else reduced_cache_path(cache_dir, key)
     return mesh, cutoff, mounts, key, path
 
@@ -106,8 +106,8 @@ def _reduced(case, mesh, cutoff: float, mounts: dict, key: str, path):
     from flexgear.housing.reduction import DEFAULT_MAX_MODES, reduce_housing
     from flexgear.housing.superelement import fe_housing
     h = case.housing
-    basis, shapes = reduce_housing(mesh, housing_material(h), cutoff_hz=cutoff, max_modes=DEFAULT_MAX_MODES,
-                                   return_shapes=True)
+    basis, shapes = reduce_housing(mesh, housing_material(h), cutoff_hz=cutoff,
+                                   max_modes=h.max_modes or DEFAULT_MAX_MODES, return_shapes=True)
     reduced = fe_housing(mesh, basis, shapes, mounts=mounts, damping_beta=h.damping_beta)
     if path is not None:
         save_arrays(path, key, _arrays(reduced))

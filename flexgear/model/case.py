@@ -222,6 +222,7 @@ PLAUSIBLE: dict[tuple[str, str], tuple[float, float]] = {
     ("housing", "wall_thickness_mm"): (0.5, 500.0),
     ("housing", "mesh_size_mm"): (0.05, 1000.0),
     ("housing", "band_hz"): (1.0, 1e5),
+    ("housing", "max_modes"): (1, 2000),
     ("housing", "damping_beta_s"): (0.0, 1e-2),
     ("housing", "boss_bore_ratio"): (1.05, 5.0),
     ("housing", "boss_wall_mm"): (0.5, 500.0),
@@ -254,6 +255,7 @@ MAX_SAMPLES = 5e6                 # end_time / output_period (memory of the resu
 _HOUSING_KEY_KINDS = {
     "mass_kg": ("rigid",), "inertia_kg_m2": ("rigid",),
     "material": ("box", "mesh_file"), "band_hz": ("box", "mesh_file"), "damping_beta_s": ("box", "mesh_file"),
+    "max_modes": ("box", "mesh_file"),
     "size_mm": ("box",), "wall_thickness_mm": ("box",), "mesh_size_mm": ("box",), "boss_bore_ratio": ("box",),
     "boss_wall_mm": ("box",),
     "mesh_file": ("mesh_file",), "mesh_unit_mm": ("mesh_file",), "seats": ("mesh_file",),
@@ -303,7 +305,7 @@ _SCHEMA: dict[str, tuple[str, ...]] = {
     "shift": ("time_s", "engaged"),
     "housing": ("kind", "bearings", "mass_kg", "inertia_kg_m2", "centre_mm", "mount", "material", "size_mm",
                 "wall_thickness_mm", "mesh_size_mm", "band_hz", "damping_beta_s", "boss_bore_ratio", "boss_wall_mm",
-                "mesh_file", "mesh_unit_mm", "seats", "surface_set"),
+                "mesh_file", "mesh_unit_mm", "seats", "surface_set", "max_modes"),
     "housing_mount": ("name", "position_mm", "stiffness_N_per_m", "damping_N_s_per_m",
                       "rotational_stiffness_Nm_per_rad", "rotational_damping_Nm_s_per_rad", "wall", "pad_mm",
                       "height_mm", "set"),
@@ -1369,7 +1371,12 @@ class _Loader:
         except HousingGeometryError as err:
             fail(err)
         return Housing(kind="box", mass=None, inertia=None, centre=centre, mounts=mounts, bearings=listed, box=box,
-                       mesh_size=mesh_size, band=band, damping_beta=beta)
+                       mesh_size=mesh_size, band=band, damping_beta=beta, max_modes=self._max_modes(t))
+
+    def _max_modes(self, t: _Table) -> int:
+        """[housing] max_modes: the fixed-interface modes the reduction computes at most
+        (None: flexgear.housing.reduction.DEFAULT_MAX_MODES)."""
+        return t.integer("max_modes", None, check=_ge(1), what="fixed-interface modes computed at most")
 
     def _read_mesh_file(self, t: _Table, gearbox: Gearbox, listed: tuple, mounts: tuple, sets: list) -> Housing:
         """kind = "mesh_file": the file, its unit, the seats' and mounts' node sets; the
@@ -1410,7 +1417,8 @@ class _Loader:
         centre = self._triple(t, "centre_mm", mean, None, "[x, y, z] of a reference point [mm]")
         return Housing(kind="mesh_file", mass=None, inertia=None, centre=centre, mounts=mounts, bearings=listed,
                        band=t.number("band_hz", DEFAULT_BAND_HZ, check=_gt(0), what="frequency band [Hz]"),
-                       damping_beta=t.number("damping_beta_s", None, check=_ge(0)), mesh_file=spec)
+                       damping_beta=t.number("damping_beta_s", None, check=_ge(0)), mesh_file=spec,
+                       max_modes=self._max_modes(t))
 
     def _triple(self, t: _Table, key: str, default: Any, check: Check | None, what: str):
         """Three numbers [a, b, c] in SI (the key's unit), each finite, checked and plausible."""

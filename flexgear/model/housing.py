@@ -76,6 +76,7 @@ class Housing:
     band: float | None = None
     damping_beta: float | None = None
     mesh_file: "MeshFileHousing | None" = None
+    max_modes: int | None = None  # FE kinds: fixed-interface modes computed at most (None: the reduction's default)
 
 
 @dataclass(frozen=True)

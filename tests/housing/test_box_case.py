@@ -205,3 +205,28 @@ def test_bad_boxes_are_refused_at_load(text, field, reason):
         loads_case(text)
     print(f"{info.value.field}: {info.value.reason}")
     assert info.value.field == field and reason in info.value.reason
+
+
+def test_max_modes_caps_the_fixed_interface_modes(tmp_path):
+    """[housing] max_modes: the reduction computes at most that many fixed-interface
+    modes (band 3 kHz: the cutoff 12 kHz keeps every one computed), so the reduced
+    housing has 6 coordinates per seat and per mount (4 + 2) plus max_modes; each
+    kept mode is an upper bound of the uncapped reduction's (the same modes, fewer
+    of them above)."""
+    import numpy as np
+    from scipy.linalg import eigh
+    text = _text().replace("band_hz = 500.0", "band_hz = 3000.0")
+    sizes = {}
+    freqs = {}
+    for cap in (3, 8):
+        case = loads_case(text.replace("band_hz = 3000.0", f"band_hz = 3000.0\nmax_modes = {cap}"))
+        assert case.housing.max_modes == cap
+        r = housing_from_case(case, cache_dir=tmp_path)
+        sizes[cap] = r.n
+        M, K, _ = r.matrices()
+        freqs[cap] = np.sqrt(np.abs(eigh(K, M, eigvals_only=True)))
+    assert sizes == {3: 36 + 3, 8: 36 + 8}
+    assert np.all(freqs[3][:12] >= freqs[8][:12] * (1 - 1e-9))
+    with pytest.raises(CaseError) as err:
+        loads_case(text.replace("band_hz = 3000.0", "band_hz = 3000.0\nmax_modes = 0"))
+    assert err.value.field == "housing.max_modes"
