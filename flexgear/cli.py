@@ -1,4 +1,4 @@
-"""Command line: ``flexgear run | validate | modes | interference | plot-layout | bench | sweep | fatigue``.
+"""Command line: ``flexgear run | validate | modes | interference | plot-layout | bench | sweep | fatigue | diagnose``.
 
     flexgear --version
     flexgear [-v | -vv] COMMAND ...
@@ -13,6 +13,8 @@
     flexgear fatigue RESULT --section S [--ultimate-MPa X] [--stress von_mises|shear] [--settle T] [--survival P]
                      [--log10-std S] [--mean-correction goodman|gerber|none] [--below-knee none|haibach|basquin]
                      [--vehicle-speed-kmh V] [--json]
+    flexgear diagnose RESULT --channel CH --shaft S [--teeth Z] [--modulating-order M] [--harmonics H]
+                      [--sidebands K] [--window blackmanharris|hann|hamming|rectangular] [--settle T] [--json]
 
 ``sweep`` runs a parameter study (docs/study-format.md) on dask.distributed: every
 point is resolved and validated first (exit 2 naming axis, value and field), then
@@ -566,6 +568,83 @@ def _print_life(life) -> None:
           "(the window repeated without end)")
 
 
+def _diagnose_field(message: str) -> str:
+    """The option a diagnostics ValueError is about (its message names the argument)."""
+    for word, option in (("mesh_order", "--teeth"), ("modulating_order", "--modulating-order"),
+                         ("sidebands", "--sidebands"), ("harmonics", "--harmonics"),
+                         ("revolutions", "--settle"), ("theta", "--shaft")):
+        if word in message:
+            return option
+    return "--channel"
+
+
+def cmd_diagnose(args) -> int:
+    import json
+
+    import numpy as np
+
+    from flexgear.analysis.diagnostics import (
+        angle_resample,
+        diagnose,
+        dominant_order,
+        shaft_angle,
+        time_synchronous_average,
+    )
+    from flexgear.results.result import load_result
+    folder = Path(args.result)
+    try:
+        result = load_result(folder)
+    except (OSError, ValueError, KeyError) as exc:
+        raise OutputError(f"cannot read the result {folder}: {exc}") from None
+    src = str(folder)
+    if args.channel not in result:
+        raise CaseError(src, "--channel", f"no channel {args.channel!r}; the result has e.g. "
+                        f"{', '.join(result.names('mesh')[:6]) or ', '.join(result.names()[:6])}")
+    speed_name = f"shaft/{args.shaft}/speed"
+    if speed_name not in result:
+        raise CaseError(src, "--shaft", f"no channel {speed_name!r}; shafts: "
+                        f"{', '.join(result.objects('shaft', 'speed')) or 'none'}")
+    if args.settle:
+        try:
+            result = result.window(args.settle)
+        except ValueError as exc:
+            raise CaseError(src, "--settle", str(exc)) from None
+    t, y = np.asarray(result.time), np.asarray(result.channel(args.channel))
+    theta = shaft_angle(t, result.channel(speed_name))
+    try:
+        teeth = args.teeth
+        if teeth is None:
+            sig = angle_resample(t, y, theta)
+            teeth = dominant_order(time_synchronous_average(sig.y, sig.samples_per_rev))
+            log.info("no --teeth: taking the strongest synchronous order %d as the mesh order", teeth)
+        diag = diagnose(t, y, theta, teeth, args.modulating_order, window=args.window,
+                        harmonics=args.harmonics, sidebands=args.sidebands, unit=result.unit(args.channel))
+    except ValueError as exc:
+        raise CaseError(src, _diagnose_field(str(exc)), str(exc)) from None
+    data = {"channel": args.channel, "shaft": args.shaft, "teeth_given": args.teeth is not None,
+            "t0_s": float(t[0]), "t1_s": float(t[-1]), **diag.to_dict()}
+    if args.json:
+        print(json.dumps(data, indent=2, default=float))
+        return 0
+    unit = f" {diag.unit}" if diag.unit else ""
+    guessed = "" if args.teeth is not None else " (the strongest order: no --teeth given)"
+    print(f"{args.channel} on shaft {args.shaft}: {diag.revolutions} revolutions in t = {t[0]:.4g} … {t[-1]:.4g} s, "
+          f"{diag.samples_per_rev} samples per revolution; mesh order {diag.mesh_order}{guessed}, "
+          f"modulation order {diag.modulating_order}")
+    print(f"  FM0 {diag.fm0:.4g}   FM4 {diag.fm4:.4g} (3 for a Gaussian difference signal)   "
+          f"NA4 {diag.na4:.4g} (over {_plural(diag.na4_blocks, 'average')})   SER {diag.ser:.4g}")
+    print(f"  sideband families ({diag.spectrum.window} window, orders of shaft {args.shaft}), largest sidebands first:")
+    print(f"  {'harmonic':>8} {'order':>7} {'carrier' + unit:>14} {'sidebands' + unit:>14} {'SER':>9}   "
+          "largest sideband")
+    for f in sorted(diag.families, key=lambda f: -(sum(f.lower) + sum(f.upper))):
+        sides = [(f.order - (k + 1) * diag.modulating_order, a) for k, a in enumerate(f.lower)]
+        sides += [(f.order + (k + 1) * diag.modulating_order, a) for k, a in enumerate(f.upper)]
+        o, a = max(sides, key=lambda s: s[1])
+        print(f"  {f.harmonic:>8} {f.order:>7g} {f.carrier:>14.4g} {sum(f.lower) + sum(f.upper):>14.4g} "
+              f"{f.ser:>9.4g}   order {o:g}: {a:.4g}{unit}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The ``flexgear`` argument parser: ``--version``, ``-v`` and the commands,
     each option's default shown in ``--help``."""
@@ -684,6 +763,27 @@ def build_parser() -> argparse.ArgumentParser:
                         "[vehicle] wheel_radius_mm, else hours only)")
     p.add_argument("--json", action="store_true", help="print JSON (default: a table)")
     p.set_defaults(func=cmd_fatigue)
+    from flexgear.analysis.spectrum import WINDOWS
+    p = add("diagnose", help="gear-fault diagnostics of a result channel: order tracking on a shaft, "
+                             "synchronous average, order spectrum, sideband families and SER, FM0, FM4, NA4 "
+                             "(docs/diagnostics.md)")
+    p.add_argument("result", help="a result folder (or its result.h5)")
+    p.add_argument("--channel", required=True,
+                   help="the channel diagnosed, e.g. mesh/<mesh>/normal (default: none, required)")
+    p.add_argument("--shaft", required=True,
+                   help="the shaft tracked: its speed channel shaft/<shaft>/speed is integrated to its angle "
+                        "(default: none, required)")
+    p.add_argument("--teeth", type=_positive_int,
+                   help="the mesh order on that shaft: the tooth count of its gear (default: the strongest "
+                        "synchronous order above 3)")
+    p.add_argument("--modulating-order", dest="modulating_order", type=_positive_int, default=1,
+                   help="the sidebands' spacing in orders (1: the shaft's own rotation)")
+    p.add_argument("--harmonics", type=_positive_int, default=3, help="mesh harmonics read")
+    p.add_argument("--sidebands", type=_positive_int, default=6, help="sidebands on each side of a harmonic")
+    p.add_argument("--window", choices=sorted(WINDOWS), default="blackmanharris", help="order spectrum window")
+    p.add_argument("--settle", type=float, default=0.0, help="analyse from this time [s] (default: 0 s, the whole run)")
+    p.add_argument("--json", action="store_true", help="print JSON (default: a table)")
+    p.set_defaults(func=cmd_diagnose)
     return parser
 
 

@@ -61,6 +61,10 @@ __all__ = [
     "fm0",
     "fm4",
     "na4",
+    "dominant_order",
+    "difference_signal",
+    "residual_signal",
+    "mesh_harmonic_amplitudes",
     "diagnose",
 ]
 
@@ -471,6 +475,18 @@ def mesh_harmonic_amplitudes(tsa, mesh_order) -> np.ndarray:
     amp = np.abs(np.fft.rfft(tsa))[orders] / n
     amp[orders != n / 2] *= 2.0
     return amp
+
+
+def dominant_order(tsa, above: int = 3) -> int:
+    """The integer order with the largest amplitude in a synchronous average, among
+    the orders above ``above`` (the shaft orders) up to N/2: a guess at the mesh
+    order when the tooth count is not given."""
+    tsa = _tsa_vector(tsa)
+    amp = np.abs(np.fft.rfft(tsa))
+    lo = int(above) + 1
+    if lo >= amp.size:
+        raise ValueError(f"no order above {above} in a {tsa.size}-sample average")
+    return lo + int(np.argmax(amp[lo:]))
 
 
 def fm0(tsa, mesh_order) -> float:

@@ -128,9 +128,9 @@ def test_amplitude_modulation_gives_its_analytic_sidebands_and_ser(sidebands):
     fam = sideband_families(order_spectrum(sig), Z, 1, harmonics=1, sidebands=sidebands)
     assert len(fam) == 1 and fam[0].order == Z and len(fam[0].lower) == sidebands
     assert fam[0].carrier == pytest.approx(amp, rel=0.01)
-    assert fam[0].lower[0] == pytest.approx(amp * mu / 2, rel=0.01)  # measured 1e-6
+    assert fam[0].lower[0] == pytest.approx(amp * mu / 2, rel=0.01)  # measured error 5e-7
     assert fam[0].upper[0] == pytest.approx(amp * mu / 2, rel=0.01)
-    assert fam[0].ser == pytest.approx(mu, rel=0.01)  # measured 1e-8
+    assert fam[0].ser == pytest.approx(mu, rel=0.01)  # measured error 4e-9
     assert max(fam[0].lower[1:] + fam[0].upper[1:], default=0.0) < 1e-6
 
 
@@ -241,3 +241,58 @@ def test_bad_input_names_the_argument():
         regular_signal(np.ones(64), 8, modulating_order=0)
     with pytest.raises(ValueError, match="t, y and theta"):
         angle_resample(t, y[:-1], theta)
+
+
+# --------------------------------------------------------------------------- #
+# flexgear diagnose
+# --------------------------------------------------------------------------- #
+@pytest.fixture()
+def modulated_result(tmp_path):
+    """A saved result: shaft "input" at 10 rev/s ± 5 %, mesh force 100 N + 20 N (1 + 0.2 cos θ) cos 23θ."""
+    from flexgear.results.result import Result, save_result
+    fs, duration, omega, eps, w = 5000.0, 4.0, 2 * math.pi * F_SHAFT, 0.05, 2 * math.pi * 0.5
+    t = np.arange(round(duration * fs) + 1) / fs
+    theta = omega * t + eps * omega / w * (1 - np.cos(w * t))
+    speed = omega * (1 + eps * np.sin(w * t))
+    force = 100.0 + 20.0 * (1 + 0.2 * np.cos(theta)) * np.cos(Z * theta)
+    channels = {"shaft/input/speed": speed, "mesh/pair/normal": force}
+    save_result(Result(model="torsional", time=t, channels=channels,
+                       units={"shaft/input/speed": "rad/s", "mesh/pair/normal": "N"},
+                       info={"status": "completed"}), tmp_path / "run")
+    return tmp_path / "run"
+
+
+def test_cli_diagnose_json(modulated_result, capsys):
+    from flexgear import cli
+    args = ["diagnose", str(modulated_result), "--channel", "mesh/pair/normal", "--shaft", "input"]
+    assert cli.main(args + ["--teeth", "23", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["mesh_order"] == Z and out["unit"] == "N" and out["revolutions"] == 40
+    assert out["ser"] == pytest.approx(0.2, rel=0.01)
+    assert out["families"][0]["lower"][0] == pytest.approx(2.0, rel=0.01)  # 20 N · 0.2 / 2
+    # without --teeth the strongest synchronous order is taken: the same mesh order
+    assert cli.main(args + ["--json"]) == 0
+    guessed = json.loads(capsys.readouterr().out)
+    assert guessed["mesh_order"] == Z and guessed["teeth_given"] is False
+
+
+def test_cli_diagnose_table_and_errors(modulated_result, capsys):
+    from flexgear import cli
+    args = ["diagnose", str(modulated_result), "--channel", "mesh/pair/normal", "--shaft", "input"]
+    assert cli.main(args + ["--teeth", "23", "--settle", "1.0"]) == 0
+    text = capsys.readouterr().out
+    assert "29 revolutions" in text and "FM0" in text and "FM4" in text and "NA4" in text and "SER 0.2" in text
+    table = text.splitlines()
+    first = table.index(next(ln for ln in table if ln.strip().startswith("harmonic"))) + 1
+    assert table[first].split()[:2] == ["1", "23"]  # the modulated harmonic first
+    assert "order 22: 2 N" in table[first] or "order 24: 2 N" in table[first]
+    assert cli.main(["diagnose", str(modulated_result), "--channel", "mesh/pair/tangential", "--shaft", "input"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1 and "--channel" in err
+    assert cli.main(["diagnose", str(modulated_result), "--channel", "mesh/pair/normal", "--shaft", "output"]) == 2
+    assert "--shaft" in capsys.readouterr().err
+    assert cli.main(args + ["--teeth", "23", "--settle", "3.85"]) == 2
+    assert "--settle" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exc:
+        cli.main(args + ["--teeth", "0"])
+    assert exc.value.code == 2
