@@ -38,7 +38,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -494,8 +494,7 @@ def fm0(tsa, mesh_order) -> float:
     its mesh-harmonic amplitudes (:func:`mesh_harmonic_amplitudes`, every h·z ≤ N/2).
 
     R. M. Stewart, "Some useful data analysis techniques for gearbox diagnostics",
-    Institute of Sound and Vibration Research, University of Southampton, Report
-    MHM/R/10/77, 1977. A pure mesh tone A cos(zθ) gives PP = 2A over A: FM0 = 2 (when
+    Report MHM/R/10/77, 1977. A pure mesh tone A cos(zθ) gives PP = 2A over A: FM0 = 2 (when
     the samples reach its crests and troughs). A broken tooth raises the peak-to-peak
     more than the mesh lines; heavy wear lowers the mesh lines.
     """
@@ -598,7 +597,6 @@ class Diagnosis:
     na4_blocks: int
     shaft_orders: int
     unit: str = ""
-    extra: dict = field(default_factory=dict)
 
     def to_dict(self, arrays: bool = False) -> dict:
         """JSON-ready dict of the indicators and sideband families; with ``arrays``
@@ -608,7 +606,7 @@ class Diagnosis:
                "window": self.spectrum.window, "unit": self.unit,
                "ser": self.ser, "fm0": self.fm0, "fm4": self.fm4, "na4": self.na4,
                "na4_blocks": self.na4_blocks, "shaft_orders": self.shaft_orders,
-               "families": [f.to_dict() for f in self.families], **self.extra}
+               "families": [f.to_dict() for f in self.families]}
         if arrays:
             out["tsa"] = self.tsa.tolist()
             out["spectrum"] = {"order": self.spectrum.order.tolist(),
