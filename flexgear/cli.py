@@ -504,17 +504,22 @@ def cmd_sweep(args) -> int:
     return 0
 
 
+def _load_result_arg(path: str):
+    """(folder, Result) of a RESULT argument; an unreadable one is an OutputError."""
+    from flexgear.results.result import load_result
+    folder = Path(path)
+    try:
+        return folder, load_result(folder)
+    except (OSError, ValueError, KeyError) as exc:
+        raise OutputError(f"cannot read the result {folder}: {exc}") from None
+
+
 def cmd_fatigue(args) -> int:
     import json
 
     from flexgear.analysis.section_fatigue import section_life
     from flexgear.atomic import staged
-    from flexgear.results.result import load_result
-    folder = Path(args.result)
-    try:
-        result = load_result(folder)
-    except (OSError, ValueError, KeyError) as exc:
-        raise OutputError(f"cannot read the result {folder}: {exc}") from None
+    folder, result = _load_result_arg(args.result)
     src = str(folder)
     if args.ultimate_MPa is not None and not (args.ultimate_MPa > 0):
         raise CaseError(src, "--ultimate-MPa", f"the tensile strength must be > 0 MPa, got {args.ultimate_MPa}")
@@ -590,12 +595,7 @@ def cmd_diagnose(args) -> int:
         shaft_angle,
         time_synchronous_average,
     )
-    from flexgear.results.result import load_result
-    folder = Path(args.result)
-    try:
-        result = load_result(folder)
-    except (OSError, ValueError, KeyError) as exc:
-        raise OutputError(f"cannot read the result {folder}: {exc}") from None
+    folder, result = _load_result_arg(args.result)
     src = str(folder)
     if args.channel not in result:
         raise CaseError(src, "--channel", f"no channel {args.channel!r}; the result has e.g. "
