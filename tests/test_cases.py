@@ -114,8 +114,11 @@ def test_every_model_gives_the_same_channel_names(runs, path):
             names[model] |= {n for n in first if n.startswith("section/")}
         if model == "torsional":
             # builders/torsional.py: bearing channels only where the shaft is statically
-            # determinate (two bearings, no tilt stiffness); every other channel the same
-            others = {n for n in first if not n.startswith("bearing/")}
+            # determinate (two bearings, no tilt stiffness); and its bearings stay on rigid
+            # ground (builders/assembly.py case_supports): no housing/ channels; every other
+            # channel the same
+            assert not {n for n in names[model] if n.startswith("housing/")}
+            others = {n for n in first if not n.startswith(("bearing/", "housing/"))}
             assert {n for n in names[model] if not n.startswith("bearing/")} == others
             assert {n for n in names[model] if n.startswith("bearing/")} <= first
             continue
