@@ -175,15 +175,11 @@ def _box_geometry(gmsh, h: BoxHousing) -> int:
     t = h.wall_thickness
     lo, hi = h.outer_bounds
     shell, _ = occ.cut([(3, occ.addBox(*lo, *(hi - lo)))], [(3, occ.addBox(*(lo + t), *(hi - lo - 2 * t)))])
-    parts, bores = [], []
+    parts = []
     for b in h.bosses:
-        n = h.outward(b.wall)
         if b.depth > t or b.protrusion > 0.0:
             start = h.on_wall(b.wall, b.centre, b.protrusion)
-            parts.append((3, occ.addCylinder(*start, *(-b.length * n), 0.5 * b.outer_diameter)))
-        extra = 0.5 * b.length + t
-        start = h.on_wall(b.wall, b.centre, b.protrusion + extra)
-        bores.append((3, occ.addCylinder(*start, *(-(b.length + 2 * extra) * n), 0.5 * b.bore_diameter)))
+            parts.append((3, occ.addCylinder(*start, *(-b.length * h.outward(b.wall)), 0.5 * b.outer_diameter)))
     for f in h.feet:
         k = AXIS_OF_WALL[f.wall]
         corner = h.on_wall(f.wall, f.centre, -0.5 * t)
@@ -196,6 +192,14 @@ def _box_geometry(gmsh, h: BoxHousing) -> int:
     solid = shell
     if parts:
         solid, _ = occ.fuse(shell, parts)
+    # the bores only now: gmsh 4.14 fuses overlapping bosses into nothing when other
+    # solids (the bore cylinders) already exist in the model (4.15 does not)
+    bores = []
+    for b in h.bosses:
+        n = h.outward(b.wall)
+        extra = 0.5 * b.length + t
+        start = h.on_wall(b.wall, b.centre, b.protrusion + extra)
+        bores.append((3, occ.addCylinder(*start, *(-(b.length + 2 * extra) * n), 0.5 * b.bore_diameter)))
     if bores:
         solid, _ = occ.cut(solid, bores)
     occ.synchronize()
