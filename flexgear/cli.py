@@ -282,13 +282,14 @@ def _crossing_lines(diagram, model: str, loaded_only: bool) -> list[str]:
 
 
 def _housing_modes(case, count: int, folder):
-    """The case's housing modes (None without a housing); with ``folder`` and a box
-    housing, its free and mounted mode shapes written there as VTU."""
+    """The case's housing modes (None without a housing); with ``folder`` and a
+    finite-element housing, its free and mounted mode shapes written there as VTU."""
     if case.housing is None:
         return None
     from flexgear.analysis.housing_modes import housing_modes, write_housing_mode_shapes
+    from flexgear.model.housing import FE_KINDS
     log.info("housing modes (%s)", case.housing.kind)
-    if folder is not None and case.housing.kind in ("box", "mesh_file"):
+    if folder is not None and case.housing.kind in FE_KINDS:
         return write_housing_mode_shapes(case, folder, n=count)
     return housing_modes(case, n=count)
 

@@ -2,7 +2,8 @@
 the table (docs/study-format.md, "Housing noise"). The figure and the report section:
 :mod:`flexgear.study.housing_report`.
 
-A point whose run has a housing with a surface (``[housing] kind = "box"``; the
+A point whose run has a housing with a surface (``[housing] kind = "box"`` or
+``"mesh_file"``; the
 channels ``housing/erp`` [W] and ``housing/surface_velocity_rms`` [m/s] and
 ``result.info["housing_bands"]``) gets, over the window t ≥ the study's settle time:
 
